@@ -1,0 +1,50 @@
+"""The ``onedemo`` command: one entry point, one thin module per subcommand (DESIGN.md §7).
+
+Each subcommand module has ``add_arguments(parser)`` and ``run(args) -> int``; :data:`COMMANDS` lists them
+and feeds ``argparse``. Bad input surfaces as :class:`onedemo.errors.InputError` and is printed as one line
+``error: <file>:<line>: <message>`` with exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from onedemo import __version__
+from onedemo.errors import InputError, OnedemoError
+
+COMMANDS: dict[str, str] = {
+    "learn": "learns every segment of demonstration logs into a skill library",
+    "show": "lists the skills of a library with their conditions in plain words",
+    "graph": "draws the semantic network of a log at a time (PNG or SVG)",
+}
+"""Subcommand name → one-line help; the module is ``onedemo.cli.<name with _ for ->``."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every registered subcommand."""
+    parser = argparse.ArgumentParser(prog="onedemo", description="Teach a robot a skill with one demonstration.")
+    parser.add_argument("--version", action="version", version=f"onedemo {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, help_text in COMMANDS.items():
+        module = importlib.import_module(f"onedemo.cli.{name.replace('-', '_')}")
+        command = sub.add_parser(name, help=help_text, description=help_text)
+        module.add_arguments(command)
+        command.set_defaults(run=module.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Runs the command line and returns the exit code."""
+    args = build_parser().parse_args(argv)
+    try:
+        code: int = args.run(args)
+    except InputError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    except OnedemoError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    return code

@@ -1,0 +1,69 @@
+"""``onedemo learn LOG… --library LIB``: learn every segment of the logs into the library."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from rich.console import Console
+
+from onedemo.demo.log import read_log
+from onedemo.demo.segment import segments
+from onedemo.library import load_library, save_library
+from onedemo.names import code_identifier
+from onedemo.planning.pddl import format_action
+from onedemo.skill.explain import describe
+from onedemo.skill.extract import extract
+from onedemo.skill.model import Skill
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Declares the arguments of ``learn``."""
+    parser.add_argument("logs", nargs="+", type=Path, metavar="LOG", help="demonstration logs (.jsonl)")
+    parser.add_argument("--library", required=True, type=Path, metavar="LIB", help="skill library folder")
+    parser.add_argument("--name", action="append", default=[], help="name of the next learned skill (repeatable)")
+
+
+def learn(logs: list[Path], library: Path, names: list[str]) -> list[Skill]:
+    """Reads every log first, then extracts every segment and writes the library once."""
+    current = load_library(library, must_exist=False)
+    parsed = [read_log(path) for path in logs]
+    skills = list(current.skills)
+    learned: list[Skill] = []
+    chosen = [code_identifier(n) for n in names]
+    for log in parsed:
+        for segment in segments(log):
+            name = chosen.pop(0) if chosen else None
+            skill = extract(segment, taken=[s.name for s in skills], name=name)
+            skills.append(skill)
+            learned.append(skill)
+    save_library(library, skills)
+    return learned
+
+
+def run(args: argparse.Namespace) -> int:
+    """Learns and prints each skill."""
+    console = Console(highlight=False, soft_wrap=True)
+    learned = learn(args.logs, args.library, args.name)
+    if not learned:
+        console.print("no start/stop segment in the logs: nothing learned")
+    for skill in learned:
+        print_skill(console, skill, args.library)
+    return 0
+
+
+def print_skill(console: Console, skill: Skill, library: Path) -> None:
+    """Prints a learned skill: words, PDDL, frame and files."""
+    source = skill.provenance[0]
+    console.print(
+        f"[bold]{skill.name}[/bold]  (segment {source.segment} of {source.log}, "
+        f"t = {source.t_start:.2f}..{source.t_stop:.2f} s)"
+    )
+    for line in describe(skill):
+        console.print(f"  {line}")
+    console.print(f"  frame: {skill.frame.branch} — {skill.frame.reason}")
+    if skill.frame.facts:
+        console.print(f"         because {' and '.join(skill.frame.facts)}")
+    for line in format_action(skill):
+        console.print(f"  [dim]{line}[/dim]")
+    console.print(f"  wrote {library / 'skills' / (skill.name + '.json')}, {skill.name}.drl; {library / 'domain.pddl'}")

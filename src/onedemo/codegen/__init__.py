@@ -1,0 +1,1 @@
+"""Robot code generation: one backend per module (Doosan DRL, URScript)."""

@@ -1,0 +1,1 @@
+"""Demonstrations: the JSON Lines log and its segmentation into skills."""

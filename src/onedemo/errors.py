@@ -1,0 +1,44 @@
+"""One exception tree for onedemo.
+
+Bad input (a malformed log, scene, library file or goal) raises an :class:`InputError` that knows the file,
+the line and what was expected against what was found; the command line prints it as one line
+``error: <file>:<line>: <message>`` and exits with code 2. Outcomes such as "no plan" are data, not errors.
+"""
+
+from __future__ import annotations
+
+
+class OnedemoError(Exception):
+    """Base class of every error raised by onedemo."""
+
+
+class InputError(OnedemoError):
+    """Bad input: names the file, the line (0 when the whole file is meant) and what is wrong.
+
+    Args:
+        file: The path of the offending file as the user gave it.
+        line: 1-based line number, or 0 when no line applies.
+        message: What was expected and what was found.
+    """
+
+    def __init__(self, file: str, line: int, message: str) -> None:
+        self.file = file
+        self.line = line
+        self.message = message
+        super().__init__(f"{file}:{line}: {message}")
+
+
+class LogError(InputError):
+    """A demonstration log or scene file is malformed."""
+
+
+class LibraryError(InputError):
+    """A skill library on disk is malformed or cannot be written."""
+
+
+class GoalError(InputError):
+    """A goal given as PDDL facts names unknown predicates or objects."""
+
+
+class ProgramError(InputError):
+    """Robot code that the restricted interpreter refuses to run."""

@@ -1,0 +1,1 @@
+"""Planning with taught skills: PDDL text, problems from scenes, planners, validation, diagnosis."""

@@ -1,0 +1,87 @@
+"""Scene files: one header and one frame in a single JSON object (DESIGN.md §3).
+
+Wherever a scene is expected a demonstration log is accepted too; its scene is the state after its last
+frame (each node at its last observed pose, the last gripper state). :func:`scene_network` grounds a scene
+with the very update function that grounds demonstrations, starting from the empty network, so init and
+goal states of planning problems mean exactly what they mean in a demonstration.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+
+from onedemo.demo.log import (
+    DEMO_FORMAT,
+    SCENE_FORMAT,
+    frame_json,
+    header_json,
+    parse_frame,
+    parse_header,
+    read_log,
+)
+from onedemo.errors import LogError
+from onedemo.geometry import Pose
+from onedemo.jsonfile import dumps, is_number, read_text, write_atomic
+from onedemo.scene.model import Header, Observation
+from onedemo.scene.network import SemanticNetwork
+from onedemo.scene.predicates import PredicateSet
+from onedemo.scene.update import initial_network, update
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A cell at one instant: its nodes and what is observed of them."""
+
+    source: str
+    header: Header
+    observation: Observation
+
+
+def read_scene(path: Path | str) -> Scene:
+    """Reads a scene file, or the final state of a demonstration log.
+
+    Raises:
+        LogError: The file is unreadable or malformed.
+    """
+    path = Path(path)
+    text = read_text(path, LogError)
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError:
+        value = None
+    if isinstance(value, dict) and value.get("format") == SCENE_FORMAT:
+        header = parse_header(value, path, 1, (SCENE_FORMAT,))
+        t = value.get("t", 0.0)
+        if not is_number(t):
+            raise LogError(str(path), 1, f"field 't': expected a number, found {t!r}")
+        return Scene(str(path), header, parse_frame(value, path, 1, header, False, float(t)))
+    first = text.lstrip().split("\n", 1)[0]
+    if SCENE_FORMAT in first and DEMO_FORMAT not in first:
+        raise LogError(str(path), 1, "expected a scene as one JSON object, found invalid JSON")
+    log = read_log(path)
+    poses: dict[str, Pose] = {}
+    closed, t = False, 0.0
+    for frame in log.frames:
+        poses.update(frame.poses)
+        closed, t = frame.gripper_closed, frame.t_s
+    return Scene(str(path), log.header, Observation(t, MappingProxyType(poses), closed))
+
+
+def format_scene(scene: Scene) -> str:
+    """Deterministic JSON text of a scene file."""
+    value = header_json(scene.header, SCENE_FORMAT)
+    value.update(frame_json(scene.observation))
+    return dumps(value)
+
+
+def write_scene(path: Path | str, scene: Scene) -> None:
+    """Writes a scene file atomically."""
+    write_atomic(Path(path), format_scene(scene))
+
+
+def scene_network(scene: Scene, predicates: PredicateSet | None = None) -> SemanticNetwork:
+    """Grounds a scene: h applied once to the empty network (enter thresholds only)."""
+    return update(initial_network(scene.header), scene.observation, scene.header, predicates)

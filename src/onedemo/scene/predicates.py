@@ -1,0 +1,314 @@
+"""The predicates of the semantic network (the paper's Table 3) and the registry users extend.
+
+Every spatial relation is a conjunction of conditions ``measure(a, b) <= threshold``. Each condition has an
+*enter* and an *exit* threshold: the relation becomes true when every measure is within its enter threshold
+and, once true, stays true while every measure is within its exit threshold (the hysteresis of the paper's
+Fig. 3). Measures are evaluated for all candidate pairs at once with numpy (``measure``); each also has a
+plain per-pair version (``naive``) kept as the reference the vectorised one is tested against.
+
+Relations are evaluated in registry order, and a measure may read the relations already evaluated in the
+same update: "a not held" reads ``is_holding``. Derived predicates (``is_gripper_empty``, ``is_spot_empty``,
+``is_clear_from_top``) are the absence of a relation; static predicates (``is_a_*``) come from the header.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from onedemo.scene.geometry_arrays import BoolArray, FloatArray, IntArray, SceneArrays
+from onedemo.scene.model import GRIPPER, OBJECT, SPOT, Node
+
+Done = Mapping[str, BoolArray]
+"""Relations already evaluated in this update: name -> (N, N) truth matrix."""
+
+VectorMeasure = Callable[[SceneArrays, Done, IntArray, IntArray], FloatArray]
+PairMeasure = Callable[[SceneArrays, Done, int, int], float]
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One ``measure <= threshold`` test of a relation, with its hysteresis thresholds.
+
+    Attributes:
+        what: What is measured, in words (for explanations).
+        measure: Vectorised measure over the pairs ``(ia[k], ib[k])``.
+        naive: The same measure for one pair, the reference implementation.
+        enter: Threshold to become true.
+        exit: Threshold to stay true (``exit >= enter``).
+    """
+
+    what: str
+    measure: VectorMeasure
+    naive: PairMeasure
+    enter: float
+    exit: float
+
+
+@dataclass(frozen=True)
+class Relation:
+    """A binary spatial predicate ``name(a, b)`` between nodes of the given kinds or classes.
+
+    Attributes:
+        name: The PDDL predicate name.
+        kinds: For each argument a node kind (``gripper``, ``object``, ``spot``), a class, or ``any``.
+        conditions: All must hold.
+        words: Plain-words template with ``{0}`` and ``{1}``.
+    """
+
+    name: str
+    kinds: tuple[str, str]
+    conditions: tuple[Condition, ...]
+    words: str
+
+
+@dataclass(frozen=True)
+class Derived:
+    """A unary predicate true of a node exactly when it is in no ``relation`` fact at ``position``."""
+
+    name: str
+    kind: str
+    relation: str
+    position: int
+    words: str
+
+
+@dataclass(frozen=True)
+class PredicateSet:
+    """The predicates a network is grounded with: relations in evaluation order, then derived ones."""
+
+    relations: tuple[Relation, ...]
+    derived: tuple[Derived, ...]
+
+    def relation(self, name: str) -> Relation:
+        """The relation called ``name``."""
+        for relation in self.relations:
+            if relation.name == name:
+                return relation
+        raise KeyError(name)
+
+    def with_relation(self, relation: Relation) -> PredicateSet:
+        """This set with ``relation`` added (or replacing the one of the same name)."""
+        kept = tuple(r for r in self.relations if r.name != relation.name)
+        return replace(self, relations=(*kept, relation))
+
+    def with_thresholds(self, name: str, condition: int, enter: float, exit: float) -> PredicateSet:
+        """This set with new thresholds for one condition of one relation."""
+        relation = self.relation(name)
+        conditions = list(relation.conditions)
+        conditions[condition] = replace(conditions[condition], enter=enter, exit=exit)
+        return self.with_relation(replace(relation, conditions=tuple(conditions)))
+
+    def words(self) -> dict[str, str]:
+        """Plain-words templates of every predicate, static ones included."""
+        out = {r.name: r.words for r in self.relations}
+        out.update({d.name: d.words for d in self.derived})
+        out.update(STATIC_WORDS)
+        return out
+
+
+STATIC_WORDS = {
+    "is_an_object": "{0} is an object",
+    "is_a_gripper": "{0} is a gripper",
+    "is_a_spot": "{0} is a spot",
+}
+
+
+def is_static(label: str) -> bool:
+    """Whether ``label`` is a static type predicate (``is_an_object``, ``is_a_<class>``)."""
+    return label == "is_an_object" or label.startswith("is_a_")
+
+
+def static_facts(node: Node) -> list[tuple[str, str]]:
+    """The static type facts of a node as ``(label, node)``: ``is_a_<class>``, and ``is_an_object`` for objects."""
+    out = [(f"is_a_{node.cls}", node.name)]
+    if node.kind == OBJECT:
+        out.append(("is_an_object", node.name))
+    return out
+
+
+def matches(kind: str, node: Node) -> bool:
+    """Whether ``node`` may fill an argument of the given kind or class."""
+    return kind in ("any", node.kind, node.cls)
+
+
+# --- measures: each vectorised function has its per-pair twin right below it ---------------------------
+
+
+def _open_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
+    return np.full(len(ia), 0.0 if sa.gripper_closed else math.inf)
+
+
+def _open_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
+    return 0.0 if sa.gripper_closed else math.inf
+
+
+def _distance_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
+    return np.asarray(np.linalg.norm(sa.position[ia] - sa.position[ib], axis=1))
+
+
+def _distance_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
+    return math.dist(sa.position[a].tolist(), sa.position[b].tolist())
+
+
+def _held_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
+    held: BoolArray = np.asarray(done["is_holding"].any(axis=0))
+    return np.where(held[ia], math.inf, 0.0)
+
+
+def _held_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
+    holding = done["is_holding"]
+    return math.inf if any(bool(holding[g, a]) for g in range(len(sa.nodes))) else 0.0
+
+
+def _gap_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
+    return np.asarray(np.abs(sa.bottom[ia] - sa.top[ib]))
+
+
+def _gap_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
+    bottom = float(sa.position[a, 2] - sa.half[a, 2])
+    top = float(sa.position[b, 2] + sa.half[b, 2])
+    return abs(bottom - top)
+
+
+def _no_overlap_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
+    lo = np.maximum(sa.position[ia, :2] - sa.half[ia, :2], sa.position[ib, :2] - sa.half[ib, :2])
+    hi = np.minimum(sa.position[ia, :2] + sa.half[ia, :2], sa.position[ib, :2] + sa.half[ib, :2])
+    inter = np.prod(np.clip(hi - lo, 0.0, None), axis=1)
+    area = 4.0 * np.minimum(np.prod(sa.half[ia, :2], axis=1), np.prod(sa.half[ib, :2], axis=1))
+    fraction = np.divide(inter, area, out=np.zeros_like(inter), where=area > 0)
+    return np.asarray(1.0 - fraction)
+
+
+def _no_overlap_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
+    inter = 1.0
+    for axis in (0, 1):
+        lo = max(sa.position[a, axis] - sa.half[a, axis], sa.position[b, axis] - sa.half[b, axis])
+        hi = min(sa.position[a, axis] + sa.half[a, axis], sa.position[b, axis] + sa.half[b, axis])
+        inter *= max(float(hi - lo), 0.0)
+    area_a = 4.0 * float(sa.half[a, 0] * sa.half[a, 1])
+    area_b = 4.0 * float(sa.half[b, 0] * sa.half[b, 1])
+    smaller = min(area_a, area_b)
+    return 1.0 - (inter / smaller if smaller > 0 else 0.0)
+
+
+def _above_table_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
+    return np.asarray(np.abs(sa.bottom[ia] - sa.table_z))
+
+
+def _above_table_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
+    return abs(float(sa.position[a, 2] - sa.half[a, 2]) - sa.table_z)
+
+
+def _outside_spot_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
+    offset = sa.position[ia] - sa.position[ib]
+    in_spot = np.einsum("nji,nj->ni", sa.rotation[ib], offset)  # R^T (p_o - p_s)
+    excess = np.clip(np.abs(in_spot[:, :2]) - sa.size[ib, :2] / 2.0, 0.0, None)
+    return np.asarray(np.linalg.norm(excess, axis=1))
+
+
+def _outside_spot_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
+    offset = sa.position[a] - sa.position[b]
+    in_spot = sa.rotation[b].T @ offset
+    excess = [max(abs(float(in_spot[k])) - float(sa.size[b, k]) / 2.0, 0.0) for k in (0, 1)]
+    return math.hypot(*excess)
+
+
+def _xy_distance_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
+    return np.asarray(np.linalg.norm(sa.position[ia, :2] - sa.position[ib, :2], axis=1))
+
+
+def _xy_distance_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
+    return math.dist(sa.position[a, :2].tolist(), sa.position[b, :2].tolist())
+
+
+def _not_held() -> Condition:
+    return Condition("not held by the gripper", _held_v, _held_n, 0.0, 0.0)
+
+
+IS_HOLDING = Relation(
+    "is_holding",
+    (GRIPPER, OBJECT),
+    (
+        Condition("gripper closed", _open_v, _open_n, 0.0, 0.0),
+        Condition("distance from the TCP to the object's centre", _distance_v, _distance_n, 0.02, 0.04),
+    ),
+    "{0} holds {1}",
+)
+IS_STACKED_ON = Relation(
+    "is_stacked_on",
+    (OBJECT, OBJECT),
+    (
+        _not_held(),
+        Condition("gap between the bottom of a and the top of b", _gap_v, _gap_n, 0.01, 0.02),
+        Condition("1 - xy footprint overlap / smaller footprint", _no_overlap_v, _no_overlap_n, 0.8, 0.9),
+    ),
+    "{0} sits on {1}",
+)
+IS_OCCUPYING_SPOT = Relation(
+    "is_occupying_spot",
+    (OBJECT, SPOT),
+    (
+        _not_held(),
+        Condition("height of the object's bottom above the table", _above_table_v, _above_table_n, 0.01, 0.02),
+        Condition("distance of the object's xy centre outside the spot", _outside_spot_v, _outside_spot_n, 0.0, 0.01),
+    ),
+    "{0} stands on {1}",
+)
+IS_CLOSE_TO = Relation(
+    "is_close_to",
+    (OBJECT, OBJECT),
+    (Condition("xy distance between the centres", _xy_distance_v, _xy_distance_n, 0.08, 0.10),),
+    "{0} is close to {1}",
+)
+
+DEFAULT_DERIVED = (
+    Derived("is_gripper_empty", GRIPPER, "is_holding", 0, "{0} holds nothing"),
+    Derived("is_spot_empty", SPOT, "is_occupying_spot", 1, "{0} is free"),
+    Derived("is_clear_from_top", OBJECT, "is_stacked_on", 1, "nothing is on top of {0}"),
+)
+
+
+def default_predicates(close_to: bool = False) -> PredicateSet:
+    """The default predicates of DESIGN.md §4, with ``is_close_to`` when asked for."""
+    relations: tuple[Relation, ...] = (IS_HOLDING, IS_STACKED_ON, IS_OCCUPYING_SPOT)
+    if close_to:
+        relations = (*relations, IS_CLOSE_TO)
+    return PredicateSet(relations, DEFAULT_DERIVED)
+
+
+def custom_relation(
+    name: str,
+    kinds: tuple[str, str],
+    measure: Callable[[Node, Node, SceneArrays, int, int], float],
+    enter: float,
+    exit: float,
+    words: str = "",
+) -> Relation:
+    """Builds a user predicate from a per-pair measure; it is true while ``measure <= threshold``.
+
+    Args:
+        name: PDDL predicate name (lower case letters, digits and ``_``).
+        kinds: The node kind or class of each argument.
+        measure: ``measure(node_a, node_b, arrays, ia, ib)`` in any unit.
+        enter: Threshold to become true.
+        exit: Threshold to stay true; must not be below ``enter``.
+        words: Plain-words template with ``{0}`` and ``{1}``.
+
+    Returns:
+        The relation, ready for :meth:`PredicateSet.with_relation`.
+    """
+    if exit < enter:
+        raise ValueError(f"exit threshold {exit} is below enter threshold {enter}")
+
+    def naive(sa: SceneArrays, done: Done, a: int, b: int) -> float:
+        return float(measure(sa.nodes[a], sa.nodes[b], sa, a, b))
+
+    def vector(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
+        return np.array([naive(sa, done, int(a), int(b)) for a, b in zip(ia, ib, strict=True)], dtype=float)
+
+    words = words or f"{{0}} {name.removeprefix('is_').replace('_', ' ')} {{1}}"
+    return Relation(name, kinds, (Condition(name, vector, naive, enter, exit),), words)

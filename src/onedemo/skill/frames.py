@@ -1,0 +1,108 @@
+"""Choosing the reference frame of a skill: the decision tree of the paper's Fig. 5 (section 2.3).
+
+1. *Released*: the gripper held object o at k and not at k+λ (``is_holding(g, o)`` ∈ Π−). If o is then on or
+   near some node n (a binary triplet relating o and n in Π+), the frame is n's pose at k+λ ("stack o on n",
+   "place o on spot s"); otherwise the world.
+2. *Grasped*: the gripper holds at k+λ an object o it did not hold at k (``is_holding(g, o)`` ∈ Π+): the frame
+   is o's pose at k ("grasp o").
+3. *Held throughout*: ``is_holding(g, o)`` ∈ Π=. If o is near a node n at the end (a binary triplet relating o
+   and n in Π+), the frame is n at k+λ ("use o on n"); otherwise the world.
+4. Otherwise no meaning can be inferred: the world.
+
+Spots are nodes like any other, so a skill that places on spot s replays relative to whichever spot it is
+given. When several nodes qualify, the one whose position at k+λ is nearest the released object wins.
+Only nodes of interest qualify, because the frame must be a parameter whose pose the program receives.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from onedemo.geometry import Pose
+from onedemo.scene.network import SemanticNetwork, Triplet
+from onedemo.skill.diff import PiSets
+from onedemo.skill.model import FrameChoice
+
+HOLDING = "is_holding"
+
+
+def held_object(facts: frozenset[Triplet]) -> str | None:
+    """The object of the first (sorted) ``is_holding`` triplet in ``facts``, if any."""
+    held = sorted(t for t in facts if t.label == HOLDING)
+    return held[0].nodes[1] if held else None
+
+
+def select_frame(pi: PiSets, before: SemanticNetwork, after: SemanticNetwork, var_of: Mapping[str, str]) -> FrameChoice:
+    """Runs the Fig. 5 decision tree.
+
+    Args:
+        pi: The Π sets of the segment.
+        before: G_k.
+        after: G_k+λ.
+        var_of: Node name → parameter variable, for the nodes of interest.
+
+    Returns:
+        The frame choice, with the branch, the node, the instant and the reason.
+    """
+    released = held_object(pi.minus)
+    if released is not None:
+        return _near(pi, after, released, var_of, "released", f"the gripper released {released!r}")
+    grasped = held_object(pi.plus)
+    if grasped is not None:
+        fact = next(t for t in sorted(pi.plus) if t.label == HOLDING)
+        return FrameChoice(
+            "grasped",
+            var_of[grasped],
+            grasped,
+            "k",
+            before.t_s,
+            f"the gripper grasped {grasped!r}: the motion is relative to where it was at the start",
+            (str(fact),),
+            before.poses[grasped],
+        )
+    carried = held_object(pi.same)
+    if carried is not None:
+        return _near(pi, after, carried, var_of, "held_near", f"the gripper held {carried!r} throughout")
+    return _world(after, "no object was grasped or released: no node gives the motion a meaning", ())
+
+
+def _near(
+    pi: PiSets, after: SemanticNetwork, obj: str, var_of: Mapping[str, str], branch: str, why: str
+) -> FrameChoice:
+    candidates = sorted(
+        t
+        for t in pi.plus
+        if t.label != HOLDING
+        and len(t.nodes) == 2
+        and obj in t.nodes
+        and _other(t, obj) in var_of
+        and _other(t, obj) in after.poses
+    )
+    held = next(t for t in sorted(pi.minus | pi.same) if t.label == HOLDING and t.nodes[1] == obj)
+    if not candidates:
+        return _world(after, f"{why} but it ends near no other node", (str(held),))
+    obj_pose = after.poses[obj]
+    best = min(candidates, key=lambda t: (after.poses[_other(t, obj)].distance_to(obj_pose), t))
+    node = _other(best, obj)
+    reason = f"{why}; at the end it is related to {node!r} by {best.label}: the motion is relative to {node!r}"
+    if len(candidates) > 1:
+        reason += f" (nearest of {len(candidates)} candidates)"
+    return FrameChoice(
+        "released" if branch == "released" else "held_near",
+        var_of[node],
+        node,
+        "k+lambda",
+        after.t_s,
+        reason,
+        (str(held), str(best)),
+        after.poses[node],
+    )
+
+
+def _other(triplet: Triplet, node: str) -> str:
+    a, b = triplet.nodes
+    return b if a == node else a
+
+
+def _world(after: SemanticNetwork, reason: str, facts: tuple[str, ...]) -> FrameChoice:
+    return FrameChoice("world", None, None, "world", None, reason, facts, Pose.identity())
