@@ -1,0 +1,196 @@
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from onedemo.cli import main
+from onedemo.demo.log import format_log, read_log, write_log
+from onedemo.errors import LogError
+
+HEADER = {
+    "format": "onedemo-demo",
+    "version": 1,
+    "table_z": 0.0,
+    "objects": [
+        {"name": "gripper", "class": "gripper"},
+        {"name": "yellow", "class": "cube", "size": [0.05, 0.05, 0.05]},
+        {"name": "spot_1", "class": "spot", "size": [0.08, 0.08, 0.0], "pose": [0.4, 0, 0, 0, 0, 0, 1]},
+    ],
+}
+
+
+def frame(t: float, **overrides: object) -> dict[str, object]:
+    value: dict[str, object] = {
+        "t": t,
+        "poses": {"gripper": [0.3, 0, 0.25, 1, 0, 0, 0], "yellow": [0.4, 0, 0.025, 0, 0, 0, 1]},
+        "gripper_closed": False,
+    }
+    value.update(overrides)
+    return value
+
+
+def write_lines(path: Path, rows: list[object]) -> Path:
+    path.write_text("\n".join(r if isinstance(r, str) else json.dumps(r) for r in rows) + "\n", encoding="utf-8")
+    return path
+
+
+def good_rows() -> list[object]:
+    return [
+        HEADER,
+        frame(0.0),
+        {"t": 0.1, "event": "start"},
+        frame(0.2),
+        {"t": 0.25, "event": "waypoint"},
+        frame(0.3, gripper_closed=True),
+        {"t": 0.4, "event": "stop"},
+    ]
+
+
+def test_a_well_formed_log_reads(tmp_path: Path) -> None:
+    log = read_log(write_lines(tmp_path / "ok.jsonl", good_rows()))
+    assert [n.name for n in log.header.nodes] == ["gripper", "yellow", "spot_1"]
+    assert len(log.frames) == 3
+    assert log.lines[-1] == 7
+
+
+def test_write_then_read_gives_the_same_log(paper_log: Path, tmp_path: Path) -> None:
+    log = read_log(paper_log)
+    copy = tmp_path / "copy.jsonl"
+    write_log(copy, log.header, log.records)
+    again = read_log(copy)
+    assert again.header == log.header
+    assert again.records == log.records
+    assert format_log(again.header, again.records) == paper_log.read_text(encoding="utf-8")
+
+
+def test_unknown_keys_are_ignored(tmp_path: Path) -> None:
+    rows = good_rows()
+    rows[1] = frame(0.0, camera="left")
+    assert len(read_log(write_lines(tmp_path / "x.jsonl", rows)).frames) == 3
+
+
+BAD_CASES: dict[str, tuple[Callable[[list[object]], object], str]] = {
+    "invalid_json": (lambda r: r.__setitem__(3, '{"t": 0.2, "poses": '), "4: expected a JSON object, found invalid"),
+    "missing_header": (lambda r: r.__setitem__(0, frame(0.0)), "1: field 'format': expected 'onedemo-demo'"),
+    "wrong_version": (
+        lambda r: r.__setitem__(0, {**HEADER, "version": 2}),
+        "1: field 'version': expected 1, found 2",
+    ),
+    "no_gripper": (
+        lambda r: r.__setitem__(0, {**HEADER, "objects": HEADER["objects"][1:]}),  # type: ignore[index]
+        "1: field 'objects': expected exactly one gripper, found 0",
+    ),
+    "unknown_object": (
+        lambda r: r.__setitem__(3, frame(0.2, poses={"blue": [0, 0, 0, 0, 0, 0, 1]})),
+        "4: field 'poses': expected an object of the header, found unknown 'blue'",
+    ),
+    "short_pose": (
+        lambda r: r.__setitem__(3, frame(0.2, poses={"yellow": [0, 0, 0]})),
+        "4: field 'poses.yellow': expected a pose of 7 numbers",
+    ),
+    "non_finite_pose": (
+        lambda r: r.__setitem__(3, '{"t": 0.2, "poses": {"yellow": [0, 0, 1e999, 0, 0, 0, 1]}}'),
+        "4: field 'poses.yellow': expected 7 finite numbers",
+    ),
+    "quaternion_not_unit": (
+        lambda r: r.__setitem__(3, frame(0.2, poses={"yellow": [0, 0, 0, 0, 0, 0, 0.5]})),
+        "4: field 'poses.yellow': expected a unit quaternion, found one of norm 0.500",
+    ),
+    "time_backwards": (
+        lambda r: r.__setitem__(5, frame(0.15)),
+        "6: field 't': t went backwards, expected at least 0.25, found 0.15",
+    ),
+    "stop_without_start": (lambda r: r.__setitem__(slice(2, 5), []), "4: field 'event': stop without start"),
+    "waypoint_outside_segment": (
+        lambda r: r.__setitem__(2, frame(0.1)),
+        "5: field 'event': waypoint outside a segment",
+    ),
+    "start_inside_segment": (
+        lambda r: r.__setitem__(4, {"t": 0.25, "event": "start"}),
+        "5: field 'event': start inside the segment started at line 3",
+    ),
+    "segment_without_frames": (
+        lambda r: r.__setitem__(slice(3, 6), []),
+        "4: field 'event': the segment started at line 3 has no frames",
+    ),
+    "unknown_event": (
+        lambda r: r.__setitem__(4, {"t": 0.25, "event": "pause"}),
+        "5: field 'event': expected one of start, waypoint, stop, found 'pause'",
+    ),
+    "gripper_not_bool": (
+        lambda r: r.__setitem__(3, frame(0.2, gripper_closed="yes")),
+        "4: field 'gripper_closed': expected true or false, found 'yes'",
+    ),
+    "unclosed_segment": (lambda r: r.pop(), "3: field 'event': expected a stop for this start"),
+    "missing_size": (
+        lambda r: r.__setitem__(
+            0, {**HEADER, "objects": [{"name": "gripper", "class": "gripper"}, {"name": "yellow", "class": "cube"}]}
+        ),
+        "1: field 'objects[1].size': expected 3 non-negative numbers, found null",
+    ),
+    "duplicate_name": (
+        lambda r: r.__setitem__(
+            0,
+            {
+                **HEADER,
+                "objects": [
+                    *HEADER["objects"],
+                    {
+                        "name": "yellow",
+                        "class": "cube",  # type: ignore[misc]
+                        "size": [1, 1, 1],
+                    },
+                ],
+            },
+        ),
+        "1: field 'objects[3].name': expected a unique name, found 'yellow' twice",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_CASES))
+def test_malformed_logs_are_rejected_naming_line_and_field(case: str, tmp_path: Path) -> None:
+    mutate, message = BAD_CASES[case]
+    rows = good_rows()
+    mutate(rows)
+    path = write_lines(tmp_path / f"{case}.jsonl", rows)
+    with pytest.raises(LogError) as caught:
+        read_log(path)
+    assert str(caught.value).startswith(f"{path}:{message}")
+
+
+def test_an_empty_file_is_rejected(tmp_path: Path) -> None:
+    path = tmp_path / "empty.jsonl"
+    path.write_text("")
+    with pytest.raises(LogError, match="1: expected a header line, found an empty file"):
+        read_log(path)
+
+
+def test_a_binary_file_is_rejected(tmp_path: Path) -> None:
+    path = tmp_path / "image.jsonl"
+    path.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00\x00")
+    with pytest.raises(LogError, match=":0: expected a UTF-8 text file, found binary data"):
+        read_log(path)
+
+
+def test_an_unreadable_file_is_rejected(tmp_path: Path) -> None:
+    with pytest.raises(LogError, match=r"missing\.jsonl:0: expected a readable file"):
+        read_log(tmp_path / "missing.jsonl")
+
+
+def test_learn_on_bad_input_prints_one_line_exits_2_and_leaves_the_library(
+    paper_log: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    library = tmp_path / "lib"
+    assert main(["learn", str(paper_log), "--library", str(library)]) == 0
+    before = {p: p.read_bytes() for p in sorted(library.rglob("*")) if p.is_file()}
+    capsys.readouterr()
+    rows = good_rows()
+    rows[5] = frame(0.15)
+    bad = write_lines(tmp_path / "bad.jsonl", rows)
+    assert main(["learn", str(paper_log), str(bad), "--library", str(library)]) == 2
+    err = capsys.readouterr().err
+    assert err == f"error: {bad}:6: field 't': t went backwards, expected at least 0.25, found 0.15\n"
+    after = {p: p.read_bytes() for p in sorted(library.rglob("*")) if p.is_file()}
+    assert after == before

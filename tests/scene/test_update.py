@@ -1,0 +1,162 @@
+from types import MappingProxyType
+
+import numpy as np
+import pytest
+
+from onedemo.demo.synthetic import TOOL_DOWN
+from onedemo.geometry import Pose
+from onedemo.scene.geometry_arrays import SceneArrays
+from onedemo.scene.model import Header, Node, Observation
+from onedemo.scene.network import SemanticNetwork, Triplet
+from onedemo.scene.predicates import custom_relation, default_predicates
+from onedemo.scene.update import initial_network, update
+
+CUBE = (0.05, 0.05, 0.05)
+
+
+def cell(*objects: str) -> Header:
+    nodes = [Node("g", "gripper"), Node("s1", "spot", (0.08, 0.08, 0.0)), Node("s2", "spot", (0.08, 0.08, 0.0))]
+    nodes += [Node(name, "cube", CUBE) for name in objects]
+    fixed = {"s1": Pose((0.4, 0.0, 0.0)), "s2": Pose((0.4, 0.2, 0.0))}
+    return Header(0.0, tuple(nodes), MappingProxyType(fixed))
+
+
+def observe(
+    header: Header, poses: dict[str, Pose], closed: bool = False, t: float = 0.0, network: SemanticNetwork | None = None
+) -> SemanticNetwork:
+    return update(network or initial_network(header), Observation(t, MappingProxyType(poses), closed), header)
+
+
+def at(x: float, y: float, z: float) -> Pose:
+    return Pose((x, y, z))
+
+
+def test_a_cube_on_a_spot_occupies_it_and_the_other_spot_is_empty() -> None:
+    header = cell("a")
+    net = observe(header, {"g": Pose((0.3, 0, 0.3), TOOL_DOWN), "a": at(0.4, 0.0, 0.025)})
+    assert net.holds("is_occupying_spot", "a", "s1")
+    assert net.holds("is_spot_empty", "s2")
+    assert not net.holds("is_spot_empty", "s1")
+    assert net.holds("is_clear_from_top", "a")
+    assert net.holds("is_gripper_empty", "g")
+    assert net.holds("is_a_cube", "a") and net.holds("is_an_object", "a") and net.holds("is_a_spot", "s1")
+
+
+def test_only_the_bottom_of_a_stack_occupies_the_spot() -> None:
+    header = cell("a", "b")
+    net = observe(header, {"g": at(0.3, 0, 0.3), "a": at(0.4, 0.0, 0.025), "b": at(0.401, 0.0, 0.0755)})
+    assert net.holds("is_stacked_on", "b", "a")
+    assert not net.holds("is_occupying_spot", "b", "s1")
+    assert not net.holds("is_clear_from_top", "a")
+    assert net.holds("is_clear_from_top", "b")
+
+
+def test_an_object_bridging_two_others_is_stacked_on_both() -> None:
+    poses = {"g": at(0, 0, 0.4), "a": at(0.4, -0.03, 0.025), "b": at(0.4, 0.03, 0.025), "plank": at(0.4, 0.0, 0.06)}
+    header = Header(
+        0.0,
+        (
+            Node("g", "gripper"),
+            Node("a", "cube", CUBE),
+            Node("b", "cube", CUBE),
+            Node("plank", "plank", (0.05, 0.12, 0.02)),
+        ),
+    )
+    net = observe(header, poses)
+    assert net.holds("is_stacked_on", "plank", "a") and net.holds("is_stacked_on", "plank", "b")
+
+
+def test_holding_needs_a_closed_gripper_at_the_object() -> None:
+    header = cell("a")
+    open_net = observe(header, {"g": at(0.4, 0, 0.025), "a": at(0.4, 0.0, 0.025)}, closed=False)
+    closed_net = observe(header, {"g": at(0.4, 0, 0.025), "a": at(0.4, 0.0, 0.025)}, closed=True)
+    assert not open_net.holds("is_holding", "g", "a")
+    assert closed_net.holds("is_holding", "g", "a")
+    assert not closed_net.holds("is_gripper_empty", "g")
+    assert not closed_net.holds("is_occupying_spot", "a", "s1")  # a held object occupies nothing
+
+
+def test_hysteresis_keeps_a_relation_between_enter_and_exit_thresholds() -> None:
+    header = cell("a")
+    net = observe(header, {"g": at(0.4, 0, 0.025), "a": at(0.4, 0, 0.025)}, closed=True)
+    assert net.holds("is_holding", "g", "a")
+    net = observe(header, {"g": at(0.4, 0, 0.055)}, closed=True, network=net)  # 3 cm: within exit (4 cm)
+    assert net.holds("is_holding", "g", "a")
+    net = observe(header, {"g": at(0.4, 0, 0.075)}, closed=True, network=net)  # 5 cm: beyond exit
+    assert not net.holds("is_holding", "g", "a")
+    net = observe(header, {"g": at(0.4, 0, 0.055)}, closed=True, network=net)  # back to 3 cm: not within enter
+    assert not net.holds("is_holding", "g", "a")
+
+
+def test_a_measure_jittering_around_a_threshold_flips_the_relation_at_most_once() -> None:
+    rng = np.random.default_rng(7)
+    header = cell("a")
+    for start_height in (0.010, 0.0115):  # the gap between a's bottom and the table, around enter = 0.01
+        net = initial_network(header)
+        flips, previous = 0, None
+        for k in range(300):
+            gap = start_height + rng.normal(0.0, 0.002)
+            net = observe(header, {"g": at(0.3, 0, 0.3), "a": at(0.4, 0, 0.025 + gap)}, t=k / 30, network=net)
+            now = net.holds("is_occupying_spot", "a", "s1")
+            flips += previous is not None and now != previous
+            previous = now
+        assert flips <= 1
+
+
+def test_a_node_missing_from_a_frame_keeps_its_state_and_an_unseen_node_is_absent() -> None:
+    header = cell("a", "b")
+    net = observe(header, {"g": at(0.3, 0, 0.3), "a": at(0.4, 0.0, 0.025)})
+    assert "b" not in net.nodes
+    net = observe(header, {"g": at(0.3, 0.1, 0.3)}, network=net)
+    assert net.holds("is_occupying_spot", "a", "s1")
+    assert net.poses["a"] == at(0.4, 0.0, 0.025)
+
+
+def random_scene(rng: np.random.Generator, n: int) -> tuple[Header, dict[str, Pose]]:
+    nodes = [Node("g", "gripper")] + [Node(f"s{i}", "spot", (0.08, 0.08, 0.0)) for i in range(n // 3)]
+    sizes = rng.uniform(0.03, 0.07, (n, 3))
+    nodes += [Node(f"o{i}", "cube", (float(s[0]), float(s[1]), float(s[2]))) for i, s in enumerate(sizes)]
+    poses: dict[str, Pose] = {}
+    for node in nodes:
+        q = rng.normal(size=4) * [0.1, 0.1, 1, 1]
+        z = 0.0 if node.kind == "spot" else float(rng.choice([0.02, 0.025, 0.05, 0.075, 0.1]))
+        poses[node.name] = Pose.from_list([*rng.uniform(0.2, 0.45, 2), z, *(q / np.linalg.norm(q))])
+    return Header(0.0, tuple(nodes)), poses
+
+
+def test_vectorised_and_naive_evaluators_agree_on_random_scenes() -> None:
+    rng = np.random.default_rng(11)
+    predicates = default_predicates(close_to=True)
+    for trial in range(40):
+        header, poses = random_scene(rng, int(rng.integers(2, 12)))
+        vec, naive = initial_network(header), initial_network(header)
+        for k in range(4):  # a few frames, so that hysteresis is compared too
+            jittered = {
+                n: Pose.from_list([*np.add(p.position, rng.normal(0, 0.01, 3)), *p.quaternion])
+                for n, p in poses.items()
+            }
+            obs = Observation(k / 30, MappingProxyType(jittered), bool(rng.random() < 0.5))
+            vec = update(vec, obs, header, predicates, "vector")
+            naive = update(naive, obs, header, predicates, "naive")
+            assert vec.facts == naive.facts, f"trial {trial}, frame {k}"
+
+
+def test_users_register_their_own_predicates() -> None:
+    def higher(a: Node, b: Node, arrays: SceneArrays, ia: int, ib: int) -> float:
+        return float(arrays.position[ib, 2] - arrays.position[ia, 2])  # <= 0 when a is at least as high as b
+
+    predicates = default_predicates().with_relation(
+        custom_relation("is_higher_than", ("cube", "cube"), higher, -0.01, 0.0)
+    )
+    header = cell("a", "b")
+    obs = Observation(
+        0.0, MappingProxyType({"g": at(0, 0, 0.4), "a": at(0.4, 0, 0.1), "b": at(0.4, 0.2, 0.025)}), False
+    )
+    net = update(initial_network(header), obs, header, predicates)
+    assert Triplet("is_higher_than", ("a", "b")) in net.facts
+    assert Triplet("is_higher_than", ("b", "a")) not in net.facts
+
+
+def test_custom_predicates_refuse_an_exit_threshold_below_enter() -> None:
+    with pytest.raises(ValueError, match="exit threshold"):
+        custom_relation("bad", ("cube", "cube"), lambda a, b, s, i, j: 0.0, 0.1, 0.05)

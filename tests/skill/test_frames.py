@@ -1,0 +1,97 @@
+from pathlib import Path
+from types import MappingProxyType
+
+import pytest
+
+from onedemo.demo.log import read_log, write_log
+from onedemo.demo.segment import segments
+from onedemo.demo.synthetic import KinematicTeacher, paper_cell
+from onedemo.geometry import Pose
+from onedemo.scene.model import Node
+from onedemo.scene.network import SemanticNetwork, Triplet
+from onedemo.skill.diff import pi_sets
+from onedemo.skill.extract import extract
+from onedemo.skill.frames import select_frame
+from onedemo.skill.model import Skill
+
+
+def learn(tmp_path: Path, script: str) -> list[Skill]:
+    header, poses = paper_cell()
+    teacher = KinematicTeacher(header, poses)
+    for step in script.split(";"):
+        verb, *args = step.split()
+        getattr(teacher, verb)(*args)
+    path = tmp_path / "demo.jsonl"
+    write_log(path, header, teacher.records)
+    return [extract(s) for s in segments(read_log(path))]
+
+
+def test_a_pick_is_relative_to_the_grasped_object_at_the_start(tmp_path: Path) -> None:
+    (pick,) = learn(tmp_path, "pick red")
+    assert pick.frame.branch == "grasped"
+    assert (pick.frame.node, pick.frame.instant) == ("red", "k")
+    assert pick.frame.facts == ("(is_holding gripper red)",)
+    grasp = pick.waypoints[1].gripper2frame  # the grasp pose, in red's frame: at its centre
+    assert grasp.position == pytest.approx((0.0, 0.0, 0.0), abs=1e-6)
+
+
+def test_a_place_on_a_spot_is_relative_to_the_spot_at_the_end(tmp_path: Path) -> None:
+    _, place = learn(tmp_path, "pick red;place spot_3")
+    assert place.frame.branch == "released"
+    assert (place.frame.node, place.frame.instant) == ("spot_3", "k+lambda")
+    assert place.frame.facts == ("(is_holding gripper red)", "(is_occupying_spot red spot_3)")
+    assert place.name == "place_cube_on_spot"
+    (moved,) = place.moved
+    assert place.parameter(moved.var).node == "red"
+    assert moved.object2frame.position == pytest.approx((0.0, 0.0, 0.026), abs=1e-3)
+
+
+def test_a_release_on_a_cube_is_relative_to_that_cube(tmp_path: Path) -> None:
+    _, stack = learn(tmp_path, "pick red;place green")
+    assert stack.frame.branch == "released"
+    assert stack.frame.node == "green"
+    assert stack.name == "stack_cube_on_cube"
+
+
+def test_a_whole_pick_and_place_in_one_segment_gets_the_world_frame(tmp_path: Path) -> None:
+    (move,) = learn(tmp_path, "pick_and_place red spot_3")
+    assert move.frame.branch == "world"
+    assert move.frame.node is None
+    assert move.name == "move_cube_from_spot_to_spot"
+    assert "no object was grasped or released" in move.frame.reason
+
+
+def network(t: float, facts: set[Triplet], poses: dict[str, Pose]) -> SemanticNetwork:
+    nodes = {n: Node(n, "gripper" if n == "g" else "cube", (0.05, 0.05, 0.05)) for n in poses}
+    return SemanticNetwork(t, 0.0, MappingProxyType(nodes), MappingProxyType(poses), True, frozenset(facts))
+
+
+def test_held_throughout_and_near_a_node_at_the_end_uses_that_node() -> None:
+    poses = {"g": Pose((0.4, 0, 0.1)), "o": Pose((0.4, 0, 0.1)), "n": Pose((0.45, 0, 0.025))}
+    before = network(0.0, {Triplet("is_holding", ("g", "o"))}, poses)
+    after = network(1.0, {Triplet("is_holding", ("g", "o")), Triplet("is_close_to", ("o", "n"))}, poses)
+    frame = select_frame(pi_sets(before.facts, after.facts), before, after, {"g": "g", "o": "o", "n": "n"})
+    assert (frame.branch, frame.node, frame.instant) == ("held_near", "n", "k+lambda")
+
+
+def test_held_throughout_and_near_nothing_uses_the_world() -> None:
+    poses = {"g": Pose((0.4, 0, 0.1)), "o": Pose((0.4, 0, 0.1)), "n": Pose((0.45, 0, 0.025))}
+    before = network(0.0, {Triplet("is_holding", ("g", "o")), Triplet("is_close_to", ("o", "n"))}, poses)
+    after = network(1.0, {Triplet("is_holding", ("g", "o"))}, poses)
+    frame = select_frame(pi_sets(before.facts, after.facts), before, after, {"g": "g", "o": "o", "n": "n"})
+    assert frame.branch == "world"
+
+
+def test_with_several_candidates_the_node_nearest_the_released_object_wins() -> None:
+    poses = {
+        "g": Pose((0.4, 0, 0.1)),
+        "o": Pose((0.4, 0, 0.06)),
+        "near": Pose((0.41, 0, 0.025)),
+        "far": Pose((0.38, 0, 0.025)),
+    }
+    before = network(0.0, {Triplet("is_holding", ("g", "o"))}, poses)
+    after = network(1.0, {Triplet("is_stacked_on", ("o", "near")), Triplet("is_stacked_on", ("o", "far"))}, poses)
+    var_of = {n: n for n in poses}
+    frame = select_frame(pi_sets(before.facts, after.facts), before, after, var_of)
+    assert frame.node == "near"
+    assert "nearest of 2 candidates" in frame.reason
