@@ -160,3 +160,18 @@ def test_users_register_their_own_predicates() -> None:
 def test_custom_predicates_refuse_an_exit_threshold_below_enter() -> None:
     with pytest.raises(ValueError, match="exit threshold"):
         custom_relation("bad", ("cube", "cube"), lambda a, b, s, i, j: 0.0, 0.1, 0.05)
+
+
+def test_without_hysteresis_a_jittering_measure_chatters() -> None:
+    rng = np.random.default_rng(5)
+    header = cell("a")
+    predicates = default_predicates().without_hysteresis()
+    net, flips, previous = initial_network(header), 0, None
+    for k in range(300):
+        gap = 0.01 + rng.normal(0.0, 0.002)
+        obs = Observation(k / 30, MappingProxyType({"g": at(0.3, 0, 0.3), "a": at(0.4, 0, 0.025 + gap)}), False)
+        net = update(net, obs, header, predicates)
+        now = net.holds("is_occupying_spot", "a", "s1")
+        flips += previous is not None and now != previous
+        previous = now
+    assert flips > 20

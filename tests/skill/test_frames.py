@@ -95,3 +95,42 @@ def test_with_several_candidates_the_node_nearest_the_released_object_wins() -> 
     frame = select_frame(pi_sets(before.facts, after.facts), before, after, var_of)
     assert frame.node == "near"
     assert "nearest of 2 candidates" in frame.reason
+
+
+def test_a_pick_and_place_split_at_the_gripper_gives_a_pick_and_a_place(tmp_path: Path) -> None:
+    header, poses = paper_cell()
+    teacher = KinematicTeacher(header, poses)
+    teacher.pick_and_place("red", "spot_3")
+    path = tmp_path / "pp.jsonl"
+    write_log(path, header, teacher.records)
+    pick, place = (extract(s) for s in segments(read_log(path), split=True))
+    assert (pick.name, pick.frame.branch, pick.frame.node) == ("pick_cube_from_spot", "grasped", "red")
+    assert (place.name, place.frame.branch, place.frame.node) == ("place_cube_on_spot", "released", "spot_3")
+    assert place.closed_at_start and not pick.closed_at_start
+    assert pick.waypoints[-1].t_s < place.waypoints[0].t_s
+
+
+def test_an_atomic_segment_is_not_split(tmp_path: Path) -> None:
+    header, poses = paper_cell()
+    teacher = KinematicTeacher(header, poses)
+    teacher.pick("red")
+    teacher.place("spot_3")
+    path = tmp_path / "atomic.jsonl"
+    write_log(path, header, teacher.records)
+    log = read_log(path)
+    assert segments(log, split=True) == segments(log)
+
+
+def test_the_nearest_object_rule_is_available_for_ablations(tmp_path: Path) -> None:
+    from onedemo.skill.conditions import Method
+
+    header, poses = paper_cell()
+    teacher = KinematicTeacher(header, poses)
+    teacher.pick("red")
+    teacher.place("spot_3")
+    path = tmp_path / "d.jsonl"
+    write_log(path, header, teacher.records)
+    pick, place = (extract(s, method=Method(frame="nearest")) for s in segments(read_log(path)))
+    assert (pick.frame.branch, pick.frame.node, pick.frame.instant) == ("nearest", "red", "k")
+    # above the target spot, the spot is the nearest node; its pose at the start is used (the rule knows no k+λ)
+    assert (place.frame.branch, place.frame.node, place.frame.instant) == ("nearest", "spot_3", "k")

@@ -6,12 +6,19 @@ first frame of the segment if none precedes it) and G_k+λ the network after the
 its ``stop``. D_s = {(σ_i, gripper2world_i)}: each ``waypoint`` event saves the gripper pose and state of the
 latest frame at or before it, and every change of the gripper state inside the segment adds a waypoint at
 the frame where it happened (the paper's gripper button), so Algorithm 1 knows where to open or close.
+
+Automatic segmentation (the paper's future work, section 4): a segment in which the gripper closes and
+later opens (a whole pick-and-place) is cut between the two, just after the first waypoint that follows
+the closing (the lift), else at the closing itself. Each part then gets its own Π sets and its own frame,
+so "pick o" replays relative to o and "place o on n" relative to n.
 """
 
 from __future__ import annotations
 
+from bisect import bisect_right
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from itertools import pairwise
 from typing import Literal
 
 from onedemo.demo.log import DemoLog, Event
@@ -91,9 +98,22 @@ def network_at(log: DemoLog, t_s: float, predicates: PredicateSet | None = None)
     return chosen
 
 
-def segments(log: DemoLog, predicates: PredicateSet | None = None) -> list[Segment]:
-    """Splits a validated log into its start/stop segments."""
+def segments(log: DemoLog, predicates: PredicateSet | None = None, split: bool = False) -> list[Segment]:
+    """Splits a validated log into its start/stop segments.
+
+    Args:
+        log: The validated log.
+        predicates: The predicate set (defaults of DESIGN.md §4 when omitted).
+        split: Also cut each segment at its gripper events (:func:`split_at_gripper`).
+
+    Returns:
+        The segments in time order, numbered from 0.
+    """
     after_frame = dict(run_network(log, predicates))
+    if split:
+        timeline = [(log.records[i].t_s, network) for i, network in after_frame.items()]
+        pieces = [p for seg in segments(log, predicates) for p in split_at_gripper(seg, timeline)]
+        return [replace(p, index=i) for i, p in enumerate(pieces)]
     out: list[Segment] = []
     current: SemanticNetwork | None = None
     start: tuple[float, int, SemanticNetwork | None, bool] | None = None
@@ -134,3 +154,45 @@ def segments(log: DemoLog, predicates: PredicateSet | None = None) -> list[Segme
             )
             start = None
     return out
+
+
+def split_at_gripper(segment: Segment, timeline: list[tuple[float, SemanticNetwork]]) -> list[Segment]:
+    """Cuts a segment between consecutive gripper events; an atomic segment comes back unchanged.
+
+    Args:
+        segment: The segment.
+        timeline: ``(t, G)`` after every frame of its log, in time order.
+
+    Returns:
+        The parts, in time order.
+    """
+    changes = [i for i, w in enumerate(segment.waypoints) if w.cause == "gripper"]
+    if len(changes) < 2:
+        return [segment]
+    cuts: list[float] = []
+    for here, after in pairwise(changes):
+        between = [w for w in segment.waypoints[here + 1 : after] if w.cause == "button"]
+        cuts.append(between[0].t_s if between else segment.waypoints[here].t_s)
+    times = [t for t, _ in timeline]
+    bounds = [segment.t_start, *cuts, segment.t_stop]
+    parts: list[Segment] = []
+    closed = segment.closed_at_start
+    for t0, t1 in pairwise(bounds):
+        before = segment.before if t0 == segment.t_start else timeline[max(bisect_right(times, t0) - 1, 0)][1]
+        after_net = segment.after if t1 == segment.t_stop else timeline[max(bisect_right(times, t1) - 1, 0)][1]
+        first = t0 == segment.t_start
+        waypoints = tuple(w for w in segment.waypoints if (first and w.t_s <= t1) or (not first and t0 < w.t_s <= t1))
+        parts.append(
+            replace(
+                segment,
+                t_start=t0,
+                t_stop=t1,
+                before=before,
+                after=after_net,
+                waypoints=waypoints,
+                closed_at_start=closed,
+            )
+        )
+        if waypoints:
+            closed = waypoints[-1].closed
+    return parts

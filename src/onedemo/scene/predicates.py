@@ -102,6 +102,13 @@ class PredicateSet:
         conditions[condition] = replace(conditions[condition], enter=enter, exit=exit)
         return self.with_relation(replace(relation, conditions=tuple(conditions)))
 
+    def without_hysteresis(self) -> PredicateSet:
+        """This set with every exit threshold equal to its enter threshold (G_k = h(y_k), for ablations)."""
+        relations = tuple(
+            replace(r, conditions=tuple(replace(c, exit=c.enter) for c in r.conditions)) for r in self.relations
+        )
+        return replace(self, relations=relations)
+
     def words(self) -> dict[str, str]:
         """Plain-words templates of every predicate, static ones included."""
         out = {r.name: r.words for r in self.relations}

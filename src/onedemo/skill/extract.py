@@ -15,9 +15,9 @@ from pathlib import Path
 
 from onedemo.demo.segment import Segment
 from onedemo.scene.model import OBJECT
-from onedemo.skill.conditions import conditions
+from onedemo.skill.conditions import PAPER, Method, conditions
 from onedemo.skill.diff import pi_sets
-from onedemo.skill.frames import held_object, select_frame
+from onedemo.skill.frames import held_object, nearest_frame, select_frame
 from onedemo.skill.lift import lift
 from onedemo.skill.model import FramedWaypoint, MovedObject, Provenance, Skill
 from onedemo.skill.naming import skill_name, unique_name
@@ -26,24 +26,29 @@ MOVED_M = 0.01
 """An object of interest whose centre moved more than this between k and k+λ counts as moved."""
 
 
-def extract(segment: Segment, taken: Collection[str] = (), name: str | None = None) -> Skill:
+def extract(segment: Segment, taken: Collection[str] = (), name: str | None = None, method: Method = PAPER) -> Skill:
     """Learns the skill demonstrated in ``segment``.
 
     Args:
         segment: The segment.
         taken: Skill names already in use (the new name avoids them).
         name: A name chosen by the user instead of the derived one.
+        method: The paper's extraction rules, or an alternative of its Table 2 (ablations).
 
     Returns:
         The skill.
     """
     before, after = segment.before, segment.after
     pi = pi_sets(before.facts, after.facts)
-    cond = conditions(pi)
+    cond = conditions(pi, method)
     nodes = {node.name: node for node in segment.header.nodes}
     focus = held_object(pi.plus) or held_object(pi.minus) or held_object(pi.same)
     lifted = lift(cond, nodes, focus)
-    frame = select_frame(pi, before, after, lifted.var_of)
+    if method.frame == "tree":
+        frame = select_frame(pi, before, after, lifted.var_of)
+    else:
+        start = segment.waypoints[0].gripper2world if segment.waypoints else None
+        frame = nearest_frame(before, lifted.var_of, start)
     world2frame = frame.frame2world.inverse()
     waypoints = tuple(
         FramedWaypoint(w.t_s, w.closed, world2frame @ w.gripper2world, w.gripper2world, w.cause)

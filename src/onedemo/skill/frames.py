@@ -106,3 +106,29 @@ def _other(triplet: Triplet, node: str) -> str:
 
 def _world(after: SemanticNetwork, reason: str, facts: tuple[str, ...]) -> FrameChoice:
     return FrameChoice("world", None, None, "world", None, reason, facts, Pose.identity())
+
+
+NEAREST_M = 0.4
+"""Reach of the PR2 PbD landmark rule."""
+
+
+def nearest_frame(before: SemanticNetwork, var_of: Mapping[str, str], gripper2world: Pose | None) -> FrameChoice:
+    """The PR2 PbD rule (ablation): the node of interest nearest the gripper's first waypoint, within 0.4 m."""
+    if gripper2world is None:
+        return _world(before, "no waypoint to measure distances from", ())
+    candidates = [n for n in sorted(var_of) if n in before.poses and before.nodes[n].kind != "gripper"]
+    near = [(before.poses[n].distance_to(gripper2world), n) for n in candidates]
+    near = [(d, n) for d, n in near if d <= NEAREST_M]
+    if not near:
+        return _world(before, f"no node within {NEAREST_M} m of the gripper", ())
+    distance, node = min(near)
+    return FrameChoice(
+        "nearest",
+        var_of[node],
+        node,
+        "k",
+        before.t_s,
+        f"nearest node to the gripper ({distance:.3f} m): the motion is relative to {node!r} (PR2 PbD rule)",
+        (),
+        before.poses[node],
+    )

@@ -16,7 +16,7 @@ from typing import Literal as TypingLiteral
 from onedemo.geometry import Pose
 
 Origin = TypingLiteral["pi_plus", "pi_minus", "pi_same"]
-Branch = TypingLiteral["released", "grasped", "held_near", "world"]
+Branch = TypingLiteral["released", "grasped", "held_near", "world", "nearest"]
 
 
 @dataclass(frozen=True, order=True)
