@@ -1,0 +1,181 @@
+"""Checked reading of the YAML input files (camera, markers, topics), with the line of every key.
+
+The file is parsed by a safe loader whose mappings are :class:`YamlMap` values: plain dicts that also remember
+the line of the mapping and of each key. :class:`Fields` reads typed values out of one mapping and, when a
+value is missing or has the wrong type, raises the given :class:`onedemo.errors.InputError` subclass naming
+the file, the line of the key (or of the mapping when the key is missing) and what was expected and found.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from onedemo.errors import InputError
+from onedemo.geometry import Pose, check_pose
+from onedemo.jsonfile import is_number, read_text
+
+
+class YamlMap(dict[str, Any]):
+    """A YAML mapping that knows its own line and the line of each of its keys (1-based)."""
+
+    line: int = 0
+    key_lines: dict[str, int]
+
+
+class _Loader(yaml.SafeLoader):
+    """A safe loader building :class:`YamlMap` mappings."""
+
+
+def _construct_mapping(loader: _Loader, node: yaml.MappingNode) -> YamlMap:
+    out = YamlMap({str(k): v for k, v in loader.construct_mapping(node, deep=True).items()})
+    out.line = node.start_mark.line + 1
+    out.key_lines = {str(key.value): key.start_mark.line + 1 for key, _ in node.value}
+    return out
+
+
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def load_yaml_map(path: Path, error: type[InputError]) -> YamlMap:
+    """Reads a YAML file whose top level is a mapping.
+
+    Raises:
+        InputError: (of type ``error``) the file is unreadable, not YAML, or not a mapping.
+    """
+    text = read_text(path, error)
+    try:
+        value = yaml.load(text, Loader=_Loader)
+    except yaml.MarkedYAMLError as err:
+        mark = err.problem_mark or err.context_mark
+        line = mark.line + 1 if mark is not None else 0
+        raise error(str(path), line, f"expected valid YAML, found a syntax error ({err.problem or err})") from err
+    except yaml.YAMLError as err:
+        raise error(str(path), 0, f"expected valid YAML, found {err}") from err
+    if not isinstance(value, YamlMap):
+        raise error(str(path), 1, f"expected a YAML mapping of keys to values, found {_kind(value)}")
+    return value
+
+
+class Fields:
+    """Typed access to the keys of one YAML mapping, raising ``error`` with file and line on bad values.
+
+    Args:
+        mapping: The mapping read from the file.
+        path: The file, for messages.
+        error: The :class:`InputError` subclass to raise.
+        where: A prefix naming the mapping inside the file (``"objects[2]"``), empty for the top level.
+    """
+
+    def __init__(self, mapping: object, path: Path, error: type[InputError], where: str = "") -> None:
+        self.path = path
+        self.error = error
+        self.where = where
+        if not isinstance(mapping, YamlMap):
+            raise error(str(path), 0, f"{self._field('')}: expected a mapping, found {_kind(mapping)}")
+        self.mapping = mapping
+
+    def _field(self, key: str) -> str:
+        name = f"{self.where}.{key}" if self.where and key else (self.where or key)
+        return f"field '{name}'"
+
+    def line(self, key: str = "") -> int:
+        """The line of ``key``, or of the mapping when the key is absent."""
+        return self.mapping.key_lines.get(key, self.mapping.line) if key else self.mapping.line
+
+    def fail(self, key: str, message: str) -> InputError:
+        """The error for a bad ``key`` (to be raised by the caller)."""
+        return self.error(str(self.path), self.line(key), f"{self._field(key)}: {message}")
+
+    def has(self, key: str) -> bool:
+        """Whether the key is present."""
+        return key in self.mapping
+
+    def raw(self, key: str, expected: str) -> Any:
+        """The value of a required key."""
+        if key not in self.mapping:
+            raise self.error(str(self.path), self.line(), f"{self._field(key)}: expected {expected}, found nothing")
+        return self.mapping[key]
+
+    def number(self, key: str, default: float | None = None, *, positive: bool = False) -> float:
+        """A finite number (``positive``: greater than zero)."""
+        if default is not None and key not in self.mapping:
+            return default
+        value = self.raw(key, "a number")
+        if not is_number(value) or (positive and value <= 0):
+            raise self.fail(key, f"expected a {'positive ' if positive else ''}number, found {_brief(value)}")
+        return float(value)
+
+    def integer(self, key: str, default: int | None = None, *, minimum: int = 0) -> int:
+        """An integer of at least ``minimum``."""
+        if default is not None and key not in self.mapping:
+            return default
+        value = self.raw(key, "an integer")
+        if not isinstance(value, int) or isinstance(value, bool) or value < minimum:
+            raise self.fail(key, f"expected an integer of at least {minimum}, found {_brief(value)}")
+        return value
+
+    def string(self, key: str, default: str | None = None) -> str:
+        """A non-empty string."""
+        if default is not None and key not in self.mapping:
+            return default
+        value = self.raw(key, "a non-empty string")
+        if not isinstance(value, str) or not value:
+            raise self.fail(key, f"expected a non-empty string, found {_brief(value)}")
+        return value
+
+    def numbers(self, key: str, count: int) -> list[float]:
+        """A list of exactly ``count`` finite numbers."""
+        value = self.raw(key, f"a list of {count} numbers")
+        if not isinstance(value, list) or len(value) != count or not all(is_number(v) for v in value):
+            raise self.fail(key, f"expected a list of {count} numbers, found {_brief(value)}")
+        return [float(v) for v in value]
+
+    def matrix(self, key: str, rows: int, cols: int) -> list[list[float]]:
+        """A ``rows`` x ``cols`` matrix given as a list of rows."""
+        value = self.raw(key, f"a {rows}x{cols} matrix (a list of {rows} rows)")
+        ok = isinstance(value, list) and len(value) == rows
+        ok = ok and all(isinstance(r, list) and len(r) == cols and all(is_number(v) for v in r) for r in value)
+        if not ok:
+            raise self.fail(key, f"expected a {rows}x{cols} matrix of numbers (a list of rows), found {_brief(value)}")
+        return [[float(v) for v in row] for row in value]
+
+    def pose(self, key: str, default: Pose | None = None) -> Pose:
+        """A pose ``[x, y, z, qx, qy, qz, qw]``."""
+        if default is not None and key not in self.mapping:
+            return default
+        value = self.raw(key, "a pose [x, y, z, qx, qy, qz, qw]")
+        checked = check_pose([float(v) if is_number(v) else v for v in value] if isinstance(value, list) else value)
+        if isinstance(checked, str):
+            raise self.fail(key, checked)
+        return checked
+
+    def items(self, key: str) -> list[Fields]:
+        """A non-empty list of mappings, each wrapped as :class:`Fields`."""
+        value = self.raw(key, "a non-empty list of mappings")
+        if not isinstance(value, list) or not value:
+            raise self.fail(key, f"expected a non-empty list of mappings, found {_brief(value)}")
+        prefix = f"{self.where}.{key}" if self.where else key
+        out = []
+        for i, item in enumerate(value):
+            if not isinstance(item, YamlMap):
+                raise self.fail(key, f"expected item {i} to be a mapping, found {_brief(item)}")
+            out.append(Fields(item, self.path, self.error, f"{prefix}[{i}]"))
+        return out
+
+
+def _kind(value: object) -> str:
+    if value is None:
+        return "an empty document"
+    return f"a {type(value).__name__}" if not isinstance(value, str) else f"the text {_brief(value)}"
+
+
+def _brief(value: object) -> str:
+    if isinstance(value, float) and not math.isfinite(value):
+        return repr(value)
+    text = repr(list(value) if isinstance(value, Sequence) and not isinstance(value, str) else value)
+    return text if len(text) <= 50 else text[:47] + "..."
