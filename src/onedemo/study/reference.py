@@ -1,0 +1,155 @@
+"""An independent reference model of the tabletop, to check learned plans against.
+
+The reference domain is written by hand, not learned: blocks stand ``at`` places or ``on`` blocks, and a
+hand picks, places, stacks and unstacks them (the four actions the paper's volunteers were told about). A
+learned skill is classified by the pattern of its effects — grasp from a spot (pick), grasp from an object
+(unstack), release on a spot (place), release on an object (stack), or a whole move (pick or unstack, then
+place or stack) — and each plan step is translated into reference actions. The translated plan is then
+validated against the reference problem built directly from the arrangements, with unified-planning's
+plan validator: a plan is valid when the reference model agrees it reaches the goal.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from onedemo.names import pddl_name
+from onedemo.skill.model import Skill
+from onedemo.study.arrangement import Arrangement
+
+REFERENCE_DOMAIN = """(define (domain tabletop-reference)
+  (:requirements :strips :typing)
+  (:types block place)
+  (:predicates (on ?x - block ?y - block) (at ?x - block ?p - place) (clear ?x - block)
+               (free ?p - place) (holding ?x - block) (handempty))
+  (:action pick
+    :parameters (?x - block ?p - place)
+    :precondition (and (at ?x ?p) (clear ?x) (handempty))
+    :effect (and (holding ?x) (free ?p) (not (at ?x ?p)) (not (handempty))))
+  (:action place
+    :parameters (?x - block ?p - place)
+    :precondition (and (holding ?x) (free ?p))
+    :effect (and (at ?x ?p) (handempty) (not (free ?p)) (not (holding ?x))))
+  (:action unstack
+    :parameters (?x - block ?y - block)
+    :precondition (and (on ?x ?y) (clear ?x) (handempty))
+    :effect (and (holding ?x) (clear ?y) (not (on ?x ?y)) (not (handempty))))
+  (:action stack
+    :parameters (?x - block ?y - block)
+    :precondition (and (holding ?x) (clear ?y))
+    :effect (and (on ?x ?y) (handempty) (not (clear ?y)) (not (holding ?x)))))
+"""
+
+KINDS = ("pick", "unstack", "place", "stack", "move", "other")
+
+
+@dataclass(frozen=True)
+class Classification:
+    """What a skill does in reference terms: its kind and the reference actions over its variables."""
+
+    kind: str
+    actions: tuple[tuple[str, tuple[str, ...]], ...]
+
+
+def classify(skill: Skill) -> Classification:
+    """Classifies a learned skill by the pattern of its effects."""
+    kinds = {p.var: p.cls for p in skill.parameters}
+    add = [e for e in skill.effects if not e.negated]
+    gone = [e for e in skill.effects if e.negated]
+
+    def support(lits: Sequence[object], obj: str) -> tuple[str, str] | None:
+        for lit in lits:
+            label, args = lit.label, lit.args  # type: ignore[attr-defined]
+            if label in ("is_occupying_spot", "is_stacked_on") and args[0] == obj:
+                return ("spot" if kinds[args[1]] == "spot" else "block", args[1])
+        return None
+
+    grasped = [e.args[1] for e in add if e.label == "is_holding"]
+    released = [e.args[1] for e in gone if e.label == "is_holding"]
+    if grasped and not released:
+        src = support(gone, grasped[0])
+        if src is not None:
+            verb = "pick" if src[0] == "spot" else "unstack"
+            return Classification(verb, ((verb, (grasped[0], src[1])),))
+    if released and not grasped:
+        dst = support(add, released[0])
+        if dst is not None:
+            verb = "place" if dst[0] == "spot" else "stack"
+            return Classification(verb, ((verb, (released[0], dst[1])),))
+    if not grasped and not released:
+        moved = [e.args[0] for e in add if e.label in ("is_occupying_spot", "is_stacked_on")]
+        if moved:
+            src, dst = support(gone, moved[0]), support(add, moved[0])
+            if src is not None and dst is not None:
+                first = "pick" if src[0] == "spot" else "unstack"
+                second = "place" if dst[0] == "spot" else "stack"
+                return Classification("move", ((first, (moved[0], src[1])), (second, (moved[0], dst[1]))))
+    return Classification("other", ())
+
+
+def reference_problem(init: Arrangement, goal: Arrangement) -> str:
+    """The reference PDDL problem between two arrangements."""
+    cubes = sorted(c for _, stack in init.stacks for c in stack)
+    spots = sorted(s for s, _ in init.stacks)
+    name = {n: pddl_name(n) for n in cubes + spots}
+    facts = ["(handempty)"]
+    for spot, stack in init.stacks:
+        if not stack:
+            facts.append(f"(free {name[spot]})")
+        for i, cube in enumerate(stack):
+            facts.append(f"(at {name[cube]} {name[spot]})" if i == 0 else f"(on {name[cube]} {name[stack[i - 1]]})")
+        if stack:
+            facts.append(f"(clear {name[stack[-1]]})")
+    goals = []
+    for spot, stack in goal.stacks:
+        for i, cube in enumerate(stack):
+            goals.append(f"(at {name[cube]} {name[spot]})" if i == 0 else f"(on {name[cube]} {name[stack[i - 1]]})")
+    return (
+        "(define (problem reference) (:domain tabletop-reference)\n"
+        f"  (:objects {' '.join(name[c] for c in cubes)} - block {' '.join(name[s] for s in spots)} - place)\n"
+        f"  (:init {' '.join(sorted(facts))})\n"
+        f"  (:goal (and {' '.join(sorted(goals))})))\n"
+    )
+
+
+@dataclass(frozen=True)
+class ReferenceCheck:
+    """Whether a learned plan is valid in the reference model, and why not."""
+
+    valid: bool
+    reason: str
+    actions: tuple[str, ...]
+
+
+def check_plan(steps: Sequence[tuple[Skill, Sequence[str]]], init: Arrangement, goal: Arrangement) -> ReferenceCheck:
+    """Translates a learned plan (skills with original object names) and validates it in the reference model."""
+    import unified_planning.shortcuts as up
+    from unified_planning.io import PDDLReader
+    from unified_planning.plans import ActionInstance, SequentialPlan
+
+    up.get_environment().credits_stream = None
+    translated: list[tuple[str, tuple[str, ...]]] = []
+    for number, (skill, args) in enumerate(steps, start=1):
+        kind = classify(skill)
+        if kind.kind == "other":
+            return ReferenceCheck(False, f"step {number}: {skill.name} has no meaning in the reference model", ())
+        bound = {p.var: a for p, a in zip(skill.parameters, args, strict=True)}
+        translated += [(verb, tuple(bound[v] for v in params)) for verb, params in kind.actions]
+    text = tuple(f"({verb} {' '.join(pddl_name(a) for a in args)})" for verb, args in translated)
+    with tempfile.TemporaryDirectory(prefix="onedemo-ref-") as tmp:
+        domain, problem = Path(tmp) / "domain.pddl", Path(tmp) / "problem.pddl"
+        domain.write_text(REFERENCE_DOMAIN)
+        problem.write_text(reference_problem(init, goal))
+        parsed = PDDLReader().parse_problem(str(domain), str(problem))
+    objects = {o.name: o for o in parsed.all_objects}
+    plan = SequentialPlan(
+        [ActionInstance(parsed.action(verb), [objects[pddl_name(a)] for a in args]) for verb, args in translated]
+    )
+    with up.PlanValidator(problem_kind=parsed.kind) as validator:
+        result = validator.validate(parsed, plan)
+    valid = result.status.name == "VALID"
+    reason = "" if valid else f"the reference model rejects the plan: {result.reason or result.status.name}"
+    return ReferenceCheck(valid, reason, text)
