@@ -1,23 +1,68 @@
-"""Deterministic PDDL text for a library of skills.
+"""Deterministic PDDL text for a library of skills, through a small domain model.
 
-The domain declares the types (every object class under ``item``; ``gripper`` and ``spot`` apart), every
-predicate of the predicate set and every label the skills use, with argument types, and one action per
-skill. The requirements are computed from the content: ``:typing`` always, ``:negative-preconditions``
-when a precondition is negated, ``:equality`` when parameters must differ. Every user-given name goes
-through :mod:`onedemo.names`; variables are our own identifiers. Output is sorted and byte-stable.
+A :class:`Domain` is what a PDDL domain says: types with their parents, predicates with argument types, and
+one :class:`Action` per skill (typed parameters, literal preconditions, inequalities, literal effects).
+:func:`domain_from_skills` builds it from skills: the types are every object class under ``item``
+(``gripper`` and ``spot`` apart), the predicates every predicate of the predicate set and every label the
+skills use. :func:`format_domain_model` writes any domain — a compiled one too — and computes the
+requirements from the content: ``:typing`` always, ``:negative-preconditions`` when a precondition is
+negated, ``:equality`` when parameters must differ. Every user-given name goes through
+:mod:`onedemo.names`; variables are our own identifiers. Output is sorted and byte-stable.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
 
 from onedemo.names import type_name
 from onedemo.scene.model import GRIPPER, OBJECT, SPOT
 from onedemo.scene.predicates import PredicateSet
-from onedemo.skill.model import Skill
+from onedemo.skill.model import Literal, Skill
 
 ITEM = "item"
 """The supertype of every object class (the paper's ``is_an_object``)."""
+
+
+@dataclass(frozen=True)
+class Action:
+    """A PDDL action schema: parameters as ``(var, type)``, literals over the variables (without ``?``)."""
+
+    name: str
+    parameters: tuple[tuple[str, str], ...]
+    preconditions: tuple[Literal, ...]
+    inequalities: tuple[tuple[str, str], ...]
+    effects: tuple[Literal, ...]
+
+
+@dataclass(frozen=True)
+class Domain:
+    """A PDDL domain: type → parent type, predicate → argument types, and the actions."""
+
+    name: str
+    types: Mapping[str, str]
+    predicates: Mapping[str, tuple[str, ...]]
+    actions: tuple[Action, ...]
+
+    def action(self, name: str) -> Action:
+        """The action called ``name`` (``KeyError`` when there is none)."""
+        for action in self.actions:
+            if action.name == name:
+                return action
+        raise KeyError(name)
+
+    def ancestors(self, pddl_type: str) -> list[str]:
+        """``pddl_type`` and every type above it, up to ``object``."""
+        out = [pddl_type]
+        while out[-1] in self.types and self.types[out[-1]] != out[-1]:
+            out.append(self.types[out[-1]])
+        return out
+
+    @property
+    def reserved(self) -> frozenset[str]:
+        """Names an object must not take: types, predicates and actions."""
+        return frozenset(self.types) | frozenset(self.predicates) | {a.name for a in self.actions} | {"object"}
 
 
 def domain_types(classes: Iterable[str]) -> dict[str, str]:
@@ -52,41 +97,82 @@ def predicate_signatures(skills: Sequence[Skill], predicates: PredicateSet) -> d
     return out
 
 
-def format_domain(skills: Sequence[Skill], predicates: PredicateSet, name: str = "onedemo") -> str:
-    """The PDDL domain of the given skills."""
-    classes = sorted({c for s in skills for c in s.classes} | {p.cls for s in skills for p in s.parameters})
-    types = domain_types(classes)
+def action_from_skill(skill: Skill) -> Action:
+    """The action schema of a skill."""
+    return Action(
+        skill.name,
+        tuple((p.var, type_name(p.cls)) for p in skill.parameters),
+        skill.preconditions,
+        skill.inequalities,
+        skill.effects,
+    )
+
+
+def domain_from_skills(
+    skills: Sequence[Skill], predicates: PredicateSet, name: str = "onedemo", classes: Iterable[str] = ()
+) -> Domain:
+    """The domain model of the given skills.
+
+    Args:
+        skills: The skills, one action each.
+        predicates: The predicate set the skills were learned with.
+        name: The domain name.
+        classes: Further node classes to declare as types (those of a problem's objects).
+    """
+    every = {c for s in skills for c in s.classes} | {p.cls for s in skills for p in s.parameters} | set(classes)
+    return Domain(
+        name,
+        MappingProxyType(domain_types(sorted(every))),
+        MappingProxyType(predicate_signatures(skills, predicates)),
+        tuple(action_from_skill(s) for s in sorted(skills, key=lambda s: s.name)),
+    )
+
+
+def format_domain(
+    skills: Sequence[Skill], predicates: PredicateSet, name: str = "onedemo", classes: Iterable[str] = ()
+) -> str:
+    """The PDDL domain of the given skills (``classes``: further node classes to declare as types)."""
+    return format_domain_model(domain_from_skills(skills, predicates, name, classes))
+
+
+def format_domain_model(domain: Domain) -> str:
+    """The PDDL text of a domain model."""
     requirements = [":strips", ":typing"]
-    if any(lit.negated for s in skills for lit in s.preconditions):
+    if any(lit.negated for a in domain.actions for lit in a.preconditions):
         requirements.append(":negative-preconditions")
-    if any(s.inequalities for s in skills):
+    if any(a.inequalities for a in domain.actions):
         requirements.append(":equality")
-    lines = [f"(define (domain {name})", f"  (:requirements {' '.join(requirements)})", "  (:types"]
+    lines = [f"(define (domain {domain.name})", f"  (:requirements {' '.join(requirements)})", "  (:types"]
     by_parent: dict[str, list[str]] = {}
-    for child, parent in types.items():
+    for child, parent in domain.types.items():
         by_parent.setdefault(parent, []).append(child)
     for parent in sorted(by_parent):
         lines.append(f"    {' '.join(sorted(by_parent[parent]))} - {parent}")
     lines.append("  )")
     lines.append("  (:predicates")
-    for label, arg_types in sorted(predicate_signatures(skills, predicates).items()):
+    for label, arg_types in sorted(domain.predicates.items()):
         args = " ".join(f"?{chr(ord('a') + i)} - {t}" for i, t in enumerate(arg_types))
         lines.append(f"    ({label} {args})")
     lines.append("  )")
-    for skill in sorted(skills, key=lambda s: s.name):
-        lines.extend(format_action(skill))
+    for action in sorted(domain.actions, key=lambda a: a.name):
+        lines.extend(format_action_model(action))
     lines.append(")")
     return "\n".join(lines) + "\n"
 
 
 def format_action(skill: Skill) -> list[str]:
     """The lines of one ``:action`` block."""
-    params = " ".join(f"?{p.var} - {type_name(p.cls)}" for p in skill.parameters)
-    pre = [lit.pddl() for lit in skill.preconditions]
-    pre += [f"(not (= ?{a} ?{b}))" for a, b in skill.inequalities]
-    effects = [lit.pddl() for lit in skill.effects]
+    return format_action_model(action_from_skill(skill))
+
+
+def format_action_model(action: Action) -> list[str]:
+    """The lines of one ``:action`` block of an action schema."""
+    params = " ".join(f"?{var} - {pddl_type}" for var, pddl_type in action.parameters)
+    pre = [lit.pddl() for lit in action.preconditions]
+    pre += [f"(not (= ?{a} ?{b}))" for a, b in action.inequalities]
+    effects = [lit.pddl() for lit in action.effects]
     return [
-        f"  (:action {skill.name}",
+        f"  (:action {action.name}",
         f"    :parameters ({params})",
         f"    :precondition {_conjunction(pre)}",
         f"    :effect {_conjunction(effects)}",

@@ -1,0 +1,95 @@
+"""The output folder of ``onedemo plan`` (DESIGN.md §7), and the plan told in words.
+
+Always written: ``domain.pddl`` (the assembled domain the plan is for), ``problem.pddl``, ``planner.log``
+and the scenes as ``init.json`` and ``goal.json`` (when the goal is a scene). With a valid plan also
+``plan.txt`` (one ``(skill obj…)`` per line, PDDL names), ``plan.json`` (the steps with original names),
+``program.drl`` and ``program.script``. Without one, ``diagnosis.txt`` instead, and plan and program files
+left by an earlier run in the folder are removed so that they cannot be mistaken for this run's. Every
+file is rendered first and then written atomically; the text is deterministic.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from onedemo.codegen.program import format_drl_program, program_from_plan
+from onedemo.codegen.urscript import format_urscript_program
+from onedemo.errors import InputError
+from onedemo.jsonfile import dumps, write_atomic
+from onedemo.names import original_name
+from onedemo.planning.session import PlanReport
+from onedemo.planning.task import Step
+from onedemo.scene.files import Scene, format_scene
+from onedemo.scene.predicates import default_predicates
+from onedemo.skill.model import Skill
+
+PLAN_FILES = ("plan.txt", "plan.json", "program.drl", "program.script")
+
+
+def render_plan_folder(report: PlanReport, init: Scene, goal: Scene | None) -> dict[str, str]:
+    """Every file of the output folder, name → text."""
+    files = {
+        "domain.pddl": report.task.domain_pddl,
+        "problem.pddl": report.task.problem_pddl,
+        "planner.log": report.result.log,
+        "init.json": format_scene(init),
+    }
+    if goal is not None:
+        files["goal.json"] = format_scene(goal)
+    if not report.is_solved:
+        lines = [report.reason, *(report.diagnosis.lines()[1:] if report.diagnosis else [])]
+        files["diagnosis.txt"] = "\n".join(lines) + "\n"
+        return files
+    steps = report.result.steps
+    program = program_from_plan(steps, report.assembly.skills, report.init.poses)
+    files["plan.txt"] = "".join(step.pddl() + "\n" for step in steps)
+    files["plan.json"] = dumps(plan_json(report))
+    files["program.drl"] = format_drl_program(program)
+    files["program.script"] = format_urscript_program(program)
+    return files
+
+
+def plan_json(report: PlanReport) -> dict[str, Any]:
+    """``plan.json``: the steps with original names, the planner and the goal in PDDL."""
+    return {
+        "format": "onedemo-plan",
+        "version": 1,
+        "planner": report.result.planner,
+        "goal": [g.pddl() for g in report.task.problem.goal],
+        "steps": [{"skill": s.skill, "args": list(s.original_args), "pddl": s.pddl()} for s in report.result.steps],
+    }
+
+
+def write_plan_folder(out: Path | str, report: PlanReport, init: Scene, goal: Scene | None) -> list[Path]:
+    """Writes the output folder and returns the written paths, sorted.
+
+    Raises:
+        InputError: The folder cannot be written.
+    """
+    out = Path(out)
+    files = render_plan_folder(report, init, goal)
+    try:
+        for name in (*PLAN_FILES, "diagnosis.txt"):
+            if name not in files:
+                (out / name).unlink(missing_ok=True)
+        for name, text in sorted(files.items()):
+            write_atomic(out / name, text)
+    except OSError as err:
+        raise InputError(str(out), 0, f"expected a writable output folder, found {err.strerror or err}") from err
+    return sorted(out / name for name in files)
+
+
+def step_words(step: Step, skill: Skill) -> str:
+    """A step in words: what holds afterwards, with the objects' original names."""
+    words = default_predicates(close_to=True).words()
+    binding = {p.var: original_name(a) for p, a in zip(skill.parameters, step.args, strict=True)}
+    told = []
+    for lit in skill.effects:
+        if lit.negated:
+            continue
+        names = [repr(binding[a]) for a in lit.args]
+        template = words.get(lit.label)
+        told.append(template.format(*names) if template else f"{lit.label}({', '.join(names)})")
+    args = ", ".join(repr(binding[p.var]) for p in skill.parameters)
+    return f"{skill.name}({args}): afterwards " + ("; ".join(told) if told else "nothing new holds")

@@ -1,0 +1,38 @@
+"""The planners behind ``onedemo plan --planner``: one small interface, a plain dict registry.
+
+A planner has a ``name`` and ``solve(task, timeout_s, optimal) -> PlanResult``; it runs in a temporary
+directory, stops after ``timeout_s`` and reports its outcome as a :class:`onedemo.planning.task.PlanStatus`.
+``fast-downward`` (the default) runs Fast Downward through unified-planning; ``pyperplan`` is the pure
+Python fallback.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Protocol
+
+from onedemo.planning.planners.fast_downward import FastDownward
+from onedemo.planning.planners.pyperplan_planner import Pyperplan
+from onedemo.planning.task import PlanningTask, PlanResult
+
+
+class Planner(Protocol):
+    """What every planner offers."""
+
+    name: str
+
+    def solve(self, task: PlanningTask, timeout_s: float, optimal: bool = False) -> PlanResult:
+        """Plans for ``task`` within ``timeout_s`` seconds (an optimal search when ``optimal``)."""
+        ...
+
+
+PLANNERS: dict[str, Callable[[], Planner]] = {
+    FastDownward.name: FastDownward,
+    Pyperplan.name: Pyperplan,
+}
+DEFAULT_PLANNER = FastDownward.name
+
+
+def get_planner(name: str) -> Planner:
+    """The planner registered as ``name`` (``KeyError`` when there is none)."""
+    return PLANNERS[name]()

@@ -1,0 +1,142 @@
+"""Planning with taught skills from two scenes: the whole of ``onedemo plan`` as a library function.
+
+:func:`build_task` assembles the domain (skills merged up to parameter renaming,
+:mod:`onedemo.planning.assembly`), declares the init scene's classes as types, grounds the init scene and
+the goal scene with :func:`onedemo.scene.files.scene_network` and conjoins the goal facts given as PDDL.
+:func:`plan_task` runs a registered planner, validates a found plan with unified-planning against the very
+text it will emit, and when there is no plan diagnoses why by relaxed reachability. A goal that holds
+already is solved by the empty plan without calling a planner. :func:`plan_scenes` does both; the result
+is a :class:`PlanReport`, data whatever the outcome.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from onedemo.errors import GoalError
+from onedemo.planning.assembly import Assembly, assemble
+from onedemo.planning.diagnose import Diagnosis, diagnose
+from onedemo.planning.goal import parse_goal_facts
+from onedemo.planning.grounding import holds
+from onedemo.planning.pddl import Domain, domain_from_skills
+from onedemo.planning.planners import DEFAULT_PLANNER, get_planner
+from onedemo.planning.problem import Fact, build_problem, goal_from_network
+from onedemo.planning.task import PlanningTask, PlanResult, PlanStatus, make_task
+from onedemo.planning.validate import ValidationReport, validate_plan
+from onedemo.scene.files import Scene, scene_network
+from onedemo.scene.network import SemanticNetwork
+from onedemo.scene.predicates import PredicateSet, default_predicates
+from onedemo.skill.model import Skill
+
+DEFAULT_TIMEOUT_S = 60.0
+
+
+@dataclass(frozen=True)
+class PlanReport:
+    """Everything one planning call produced.
+
+    Attributes:
+        task: The domain and problem, models and text.
+        assembly: The assembled skills (merged, with subsumption notes).
+        init: The grounded init scene.
+        result: The planner's outcome.
+        validation: The validator's verdict on a found plan (``None`` when there is no plan).
+        diagnosis: Why there is no plan (``None`` when there is one).
+    """
+
+    task: PlanningTask
+    assembly: Assembly
+    init: SemanticNetwork
+    result: PlanResult
+    validation: ValidationReport | None
+    diagnosis: Diagnosis | None
+
+    @property
+    def is_solved(self) -> bool:
+        """A plan was found and it validates."""
+        return self.result.status == PlanStatus.SOLVED and self.validation is not None and self.validation.is_valid
+
+    @property
+    def reason(self) -> str:
+        """Why there is no (valid) plan, in words; empty when solved."""
+        if self.is_solved:
+            return ""
+        if self.result.status == PlanStatus.SOLVED and self.validation is not None:
+            return f"the planner's plan failed validation: {self.validation.reason}"
+        parts = [self.result.reason] if self.result.reason else []
+        if self.diagnosis is not None:
+            parts.append(self.diagnosis.reason)
+        return "; ".join(parts) or self.result.status.value
+
+
+def assembled_domain(assembly: Assembly, init: SemanticNetwork, predicates: PredicateSet) -> Domain:
+    """The domain of the assembled skills, declaring every class of the init scene as a type."""
+    return domain_from_skills(assembly.skills, predicates, classes=sorted({n.cls for n in init.nodes.values()}))
+
+
+def build_task(
+    skills: Sequence[Skill],
+    init: Scene,
+    goal: Scene | None = None,
+    goal_facts: str | None = None,
+    include_all: bool = False,
+    predicates: PredicateSet | None = None,
+) -> tuple[PlanningTask, Assembly, SemanticNetwork]:
+    """The planning task of reaching ``goal`` (a scene, PDDL facts, or both) from ``init``.
+
+    Raises:
+        GoalError: No goal is given, or the goal names unknown objects or predicates.
+    """
+    predicates = predicates or default_predicates()
+    assembly = assemble(skills)
+    init_network = scene_network(init, predicates)
+    domain = assembled_domain(assembly, init_network, predicates)
+    facts: list[Fact] = []
+    if goal is None and goal_facts is None:
+        raise GoalError("--goal", 0, "expected a goal scene or goal facts, found neither")
+    if goal is not None:
+        facts += goal_from_network(scene_network(goal, predicates), init_network, domain, include_all, goal.source)
+    problem = build_problem(domain, init_network, facts)
+    if goal_facts is not None:
+        facts += parse_goal_facts(goal_facts, domain, problem.object_types)
+        problem = build_problem(domain, init_network, facts)
+    return make_task(domain, problem), assembly, init_network
+
+
+def plan_task(
+    task: PlanningTask, planner: str = DEFAULT_PLANNER, timeout_s: float = DEFAULT_TIMEOUT_S, optimal: bool = False
+) -> tuple[PlanResult, ValidationReport | None, Diagnosis | None]:
+    """Plans, validates a found plan, diagnoses a missing one.
+
+    Args:
+        task: The task.
+        planner: A name of :data:`onedemo.planning.planners.PLANNERS`.
+        timeout_s: Time limit of the planner call.
+        optimal: Ask for an optimal plan.
+    """
+    state = frozenset(task.problem.init)
+    if all(holds(state, g) for g in task.problem.goal):
+        result = PlanResult(PlanStatus.SOLVED, (), planner, "the goal holds already")
+    else:
+        result = get_planner(planner).solve(task, timeout_s, optimal)
+    if result.status == PlanStatus.SOLVED:
+        return result, validate_plan(task.domain_pddl, task.problem_pddl, result.steps), None
+    return result, None, diagnose(task.domain, task.problem)
+
+
+def plan_scenes(
+    skills: Sequence[Skill],
+    init: Scene,
+    goal: Scene | None = None,
+    goal_facts: str | None = None,
+    planner: str = DEFAULT_PLANNER,
+    timeout_s: float = DEFAULT_TIMEOUT_S,
+    optimal: bool = False,
+    include_all: bool = False,
+    predicates: PredicateSet | None = None,
+) -> PlanReport:
+    """From a library's skills and two scenes to a validated plan, or the reason there is none."""
+    task, assembly, init_network = build_task(skills, init, goal, goal_facts, include_all, predicates)
+    result, validation, diagnosis = plan_task(task, planner, timeout_s, optimal)
+    return PlanReport(task, assembly, init_network, result, validation, diagnosis)

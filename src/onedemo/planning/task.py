@@ -1,0 +1,79 @@
+"""A planning task: the domain and problem models with their PDDL text, and what planning it ends in.
+
+A :class:`PlanningTask` is what every planner receives: the models (for planners that compile the task
+first) and the exact PDDL text that is written to the output folder and validated. A :class:`PlanResult`
+is what every planner returns: a :class:`PlanStatus` — solved, proven unsolvable, timeout or error — with
+the plan's steps over PDDL names, a reason in words, the planner's log and the time it took. Outcomes are
+data: a planner never raises for "no plan".
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+from onedemo.names import original_name
+from onedemo.planning.pddl import Domain, format_domain_model
+from onedemo.planning.problem import Problem, format_problem
+
+
+class PlanStatus(enum.Enum):
+    """How a planner call ended."""
+
+    SOLVED = "solved"
+    UNSOLVABLE_PROVEN = "unsolvable_proven"
+    TIMEOUT = "timeout"
+    ERROR = "error"
+
+
+@dataclass(frozen=True)
+class Step:
+    """One plan step: a skill applied to objects given by their PDDL names."""
+
+    skill: str
+    args: tuple[str, ...]
+
+    def pddl(self) -> str:
+        """The step in PDDL form, ``(skill obj1 obj2 …)``."""
+        return "(" + " ".join((self.skill, *self.args)) + ")"
+
+    @property
+    def original_args(self) -> tuple[str, ...]:
+        """The arguments by their original names."""
+        return tuple(original_name(a) for a in self.args)
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """The outcome of one planner call.
+
+    Attributes:
+        status: How the call ended.
+        steps: The plan (empty unless solved).
+        planner: The planner's registry name.
+        reason: Why, in words (empty for a plain success).
+        log: The planner's output.
+        time_s: Wall-clock time of the call in seconds.
+    """
+
+    status: PlanStatus
+    steps: tuple[Step, ...]
+    planner: str
+    reason: str = ""
+    log: str = ""
+    time_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class PlanningTask:
+    """A domain and a problem, as models and as the PDDL text planners and validators read."""
+
+    domain: Domain
+    problem: Problem
+    domain_pddl: str
+    problem_pddl: str
+
+
+def make_task(domain: Domain, problem: Problem) -> PlanningTask:
+    """The task with its PDDL text rendered."""
+    return PlanningTask(domain, problem, format_domain_model(domain), format_problem(problem))
