@@ -19,6 +19,7 @@ COMMANDS: dict[str, str] = {
     "learn": "learns every segment of demonstration logs into a skill library",
     "show": "lists the skills of a library with their conditions in plain words",
     "graph": "draws the semantic network of a log at a time (PNG or SVG)",
+    "plan": "plans with taught skills from an init scene to a goal scene and writes robot programs",
     "record": "records a demonstration log from ArUco-tagged objects seen by a camera",
     "calibrate": "calibrates a camera from ChArUco board images (intrinsics) and a board on the table (extrinsics)",
     "import-bag": "converts a ROS 2 bag (tf, PoseStamped, gripper Bool) into a demonstration log",
