@@ -86,7 +86,7 @@ def load_camera(path: Path | str) -> Camera:
     dist = fields.mapping.get("distortion", [0.0] * 5)
     if not isinstance(dist, list) or len(dist) not in (4, 5, 8, 12, 14):
         raise fields.fail("distortion", f"expected a list of 4, 5, 8, 12 or 14 numbers, found {dist!r}")
-    coeffs = fields.numbers("distortion", len(dist))
+    coeffs = fields.numbers("distortion", len(dist)) if fields.has("distortion") else [0.0] * 5
     camera2world = fields.pose("camera2world") if fields.has("camera2world") else None
     rms = fields.number("rms_px") if fields.has("rms_px") else None
     return Camera(width, height, tuple((r[0], r[1], r[2]) for r in k), tuple(coeffs), camera2world, rms)

@@ -5,17 +5,22 @@ A planar texture of ``pixel_m`` metres per texel is placed in the camera frame b
 and the plane point ``(x, y, 0)`` projects to the image through the homography ``K @ [r1 r2 t]``; so the texture is
 drawn with one ``cv2.warpPerspective`` by ``K @ [r1 r2 t] @ A``. Images are rendered at ``supersample`` times the
 resolution and shrunk with area averaging, which anti-aliases the edges the way a real lens and sensor do; seeded
-Gaussian noise is optional. No lens distortion is applied.
+Gaussian noise is optional. No lens distortion is applied. :func:`render_markers` draws every tag of a
+:class:`~onedemo.vision.markers.MarkerMap` for given object poses, seen by a calibrated camera.
 """
 
 from __future__ import annotations
+
+from collections.abc import Mapping
 
 import cv2
 import numpy as np
 from numpy.typing import NDArray
 
 from onedemo.geometry import FloatArray, Pose
+from onedemo.vision.camera import Camera
 from onedemo.vision.detect import aruco_dictionary
+from onedemo.vision.markers import MarkerMap
 
 Image = NDArray[np.uint8]
 
@@ -104,3 +109,45 @@ def default_intrinsics(width: int = 1280, height: int = 720, fov_deg: float = 60
     """A distortion-free ``K`` with the given horizontal field of view (the paper's camera is 1280x720)."""
     f = width / 2.0 / np.tan(np.radians(fov_deg) / 2.0)
     return np.array([[f, 0, (width - 1) / 2.0], [0, f, (height - 1) / 2.0], [0, 0, 1]], dtype=float)
+
+
+def render_markers(
+    camera: Camera,
+    markers: MarkerMap,
+    poses: Mapping[str, Pose],
+    *,
+    pixels_per_cell: int = 12,
+    noise_sigma: float = 0.0,
+    rng: np.random.Generator | None = None,
+    background: Image | None = None,
+) -> Image:
+    """Draws the tags of the objects at ``poses`` (object2world) as ``camera`` sees them.
+
+    Each marker is drawn at ``camera2world⁻¹ @ object2world @ marker2object`` with a one-cell white quiet zone;
+    markers behind the camera or facing away from it are not drawn, farther ones are drawn first.
+    """
+    if camera.camera2world is None:
+        raise ValueError("the camera needs camera2world to render a scene")
+    world2camera = camera.camera2world.inverse()
+    planes: list[tuple[float, tuple[Image, FloatArray, Pose]]] = []
+    cells = aruco_dictionary(markers.dictionary).markerSize + 2
+    for marker_id, marker in sorted(markers.markers.items()):
+        if marker.obj not in poses:
+            continue
+        marker2camera = world2camera @ poses[marker.obj] @ marker.marker2object
+        position = np.asarray(marker2camera.position)
+        normal = marker2camera.rotation()[:, 2]
+        if position[2] <= 0 or float(normal @ position) >= 0:
+            continue
+        texture = marker_texture(markers.dictionary, marker_id, pixels_per_cell)
+        texel_map = centred_texel_map(texture, marker.length_m / (cells * pixels_per_cell))
+        planes.append((float(position[2]), (texture, texel_map, marker2camera)))
+    ordered = [plane for _, plane in sorted(planes, key=lambda p: -p[0])]
+    return render_planes(
+        ordered,
+        camera.k,
+        (camera.width, camera.height),
+        background=background,
+        noise_sigma=noise_sigma,
+        rng=rng,
+    )

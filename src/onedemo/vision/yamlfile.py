@@ -105,7 +105,7 @@ class Fields:
         """A finite number (``positive``: greater than zero)."""
         if default is not None and key not in self.mapping:
             return default
-        value = self.raw(key, "a number")
+        value = self.raw(key, "a positive number" if positive else "a number")
         if not is_number(value) or (positive and value <= 0):
             raise self.fail(key, f"expected a {'positive ' if positive else ''}number, found {_brief(value)}")
         return float(value)
