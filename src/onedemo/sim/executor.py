@@ -5,9 +5,9 @@ straight Cartesian move of the TCP, ``set_digital_output`` on the gripper's clos
 (:class:`onedemo.codegen.drl.GripperIO`) closes or opens the gripper, ``wait`` runs the physics.
 
 **Which call is which step.** The planner's ``plan.json`` lists the steps with the original object names; the
-program's skill functions carry the skill names. The executor is given the steps as :class:`StepBinding` s;
-every call of a function named like a step's skill, at any depth, is the next step. A call of another skill or
-a step left over is a mismatch, reported like a failed check. :func:`bindings_from_plan` reads ``plan.json``.
+program's skill functions carry the skill names. The executor is given the steps as
+:class:`onedemo.sim.contract.StepBinding` s; every call of a function named like a step's skill, at any depth,
+is the next step. A call of another skill or a step left over is a mismatch, reported like a failed check.
 
 **Checks.** Before a step's body runs, the live semantic network is grounded from the physics state (the real
 update function h, with hysteresis against the previous check) and each precondition literal of the skill,
@@ -20,23 +20,20 @@ callback runs between steps (a person moving an object by hand, a study injectin
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
-from pathlib import Path
 
 from onedemo.codegen.drl import GripperIO
-from onedemo.errors import ProgramError
 from onedemo.geometry import Pose, posx_from_pose
-from onedemo.jsonfile import read_text
 from onedemo.scene.files import Scene
-from onedemo.scene.network import SemanticNetwork, Triplet
+from onedemo.scene.network import SemanticNetwork
 from onedemo.scene.predicates import PredicateSet
 from onedemo.sim.cell import Cell
+from onedemo.sim.contract import StepBinding
 from onedemo.sim.interpreter import Interpreter, Posx, Program, Value, parse_program
-from onedemo.skill.model import Literal, Skill
+from onedemo.skill.model import Literal
 
 
 class Status(Enum):
@@ -46,23 +43,6 @@ class Status(Enum):
     PRECONDITION_FAILED = "precondition_failed"
     EFFECT_FAILED = "effect_failed"
     MISMATCH = "mismatch"
-
-
-@dataclass(frozen=True)
-class StepBinding:
-    """A plan step: the skill and the objects bound to its parameters, in parameter order (original names)."""
-
-    skill: Skill
-    objects: tuple[str, ...]
-
-    def fact(self, literal: Literal) -> Triplet:
-        """The literal grounded with this step's objects (its sign is the literal's ``negated``)."""
-        index = {p.var: i for i, p in enumerate(self.skill.parameters)}
-        return Triplet(literal.label, tuple(self.objects[index[a]] for a in literal.args))
-
-    def pddl(self) -> str:
-        """The step as ``(skill obj…)`` with the original names."""
-        return "(" + " ".join((self.skill.name, *self.objects)) + ")"
 
 
 @dataclass(frozen=True)
@@ -181,7 +161,7 @@ class _Checker:
         predicates: PredicateSet | None,
     ) -> None:
         self.cell, self.steps, self.config, self.on_step, self.predicates = cell, steps, config, on_step, predicates
-        self.skill_names = {s.skill.name for s in steps}
+        self.skill_names = {s.name for s in steps}
         self.done: list[StepReport] = []
         self.network = cell.network(None, predicates)
         self._current: tuple[int, float] | None = None
@@ -198,7 +178,7 @@ class _Checker:
                 f"line {line}: the program calls {name} after the last plan step",
             )
         step = self.steps[number - 1]
-        if step.skill.name != name:
+        if step.name != name:
             self._stop(
                 number,
                 step.pddl(),
@@ -207,7 +187,7 @@ class _Checker:
             )
         if self.on_step is not None:
             self.on_step(self.cell, number)
-        failed = self._check(step, step.skill.preconditions, inequalities=True)
+        failed = self._check(step, step.contract.preconditions, inequalities=True)
         if failed:
             self._stop(
                 number,
@@ -227,7 +207,7 @@ class _Checker:
         number, t_start = self._current
         step = self.steps[number - 1]
         self.cell.wait(self.config.settle_s)
-        failed = self._check(step, step.skill.effects, inequalities=False)
+        failed = self._check(step, step.contract.effects, inequalities=False)
         if failed:
             self._stop(
                 number,
@@ -242,19 +222,14 @@ class _Checker:
 
     def _check(self, step: StepBinding, literals: Sequence[Literal], inequalities: bool) -> tuple[FailedFact, ...]:
         self.network = self.cell.network(self.network, self.predicates)
-        failed = []
+        failed: list[FailedFact] = []
         for literal in literals:
             fact = step.fact(literal)
             found = fact in self.network.facts
             if found == literal.negated:
                 failed.append(FailedFact(str(fact), not literal.negated, found))
         if inequalities:
-            index = {p.var: i for i, p in enumerate(step.skill.parameters)}
-            for a, b in step.skill.inequalities:
-                if step.objects[index[a]] == step.objects[index[b]]:
-                    failed.append(
-                        FailedFact(f"(not (= {step.objects[index[a]]} {step.objects[index[b]]}))", True, False)
-                    )
+            failed += [FailedFact(f"(not (= {a} {b}))", True, False) for a, b in step.same_objects()]
         return tuple(failed)
 
     def _live(self, obj: str, given: Value) -> Value:
@@ -325,39 +300,3 @@ def execute(
         cell.scene("final"),
         network,
     )
-
-
-def bindings_from_plan(path: Path | str, skills: Sequence[Skill]) -> list[StepBinding]:
-    """Reads ``plan.json`` (``{"steps": [{"skill": …, "args": [original names…]}]}``) into step bindings.
-
-    Raises:
-        ProgramError: The file is malformed, names an unknown skill or gives the wrong number of objects.
-    """
-    path = Path(path)
-    try:
-        value = json.loads(read_text(path, ProgramError))
-    except json.JSONDecodeError as err:
-        raise ProgramError(str(path), err.lineno, f"expected a plan as JSON, found invalid JSON ({err.msg})") from err
-    raw = value.get("steps") if isinstance(value, dict) else None
-    if not isinstance(raw, list):
-        raise ProgramError(str(path), 0, "field 'steps': expected a list of {skill, args}")
-    by_name = {s.name: s for s in skills}
-    out: list[StepBinding] = []
-    for i, item in enumerate(raw):
-        name = item.get("skill") if isinstance(item, dict) else None
-        args = item.get("args") if isinstance(item, dict) else None
-        if not isinstance(name, str) or not isinstance(args, list) or not all(isinstance(a, str) for a in args):
-            raise ProgramError(str(path), 0, f"field 'steps[{i}]': expected {{'skill': name, 'args': [names]}}")
-        if name not in by_name:
-            raise ProgramError(
-                str(path), 0, f"field 'steps[{i}].skill': expected a skill of the library, found {name!r}"
-            )
-        skill = by_name[name]
-        if len(args) != len(skill.parameters):
-            raise ProgramError(
-                str(path),
-                0,
-                f"field 'steps[{i}].args': {name} takes {len(skill.parameters)} objects, found {len(args)}",
-            )
-        out.append(StepBinding(skill, tuple(args)))
-    return out

@@ -247,6 +247,9 @@ def _what(node: ast.AST) -> str:
         "While": "a loop",
         "If": "a branch",
         "Return": "a return",
+        "List": "a list",
+        "Tuple": "a tuple",
+        "Dict": "a dict",
     }
     kind = type(node).__name__
     text = ast.unparse(node) if isinstance(node, ast.expr) else kind
