@@ -95,7 +95,9 @@ def test_calibrate_command_writes_camera_yaml(tmp_path: Path, capsys: pytest.Cap
     cv2.imwrite(str(tmp_path / "table.png"), _table_view(camera2world, BOARD_FACE_UP, rng))
     board = ["--board", "7x5", "--square", "0.04", "--marker", "0.03", "--dictionary", "DICT_5X5_100"]
     out = tmp_path / "camera.yaml"
-    code = main(["calibrate", *board, "--images", str(folder), "--table", str(tmp_path / "table.png"), "--out", str(out)])
+    code = main(
+        ["calibrate", *board, "--images", str(folder), "--table", str(tmp_path / "table.png"), "--out", str(out)]
+    )
     assert code == 0, capsys.readouterr().err
     camera = load_camera(out)
     assert abs(camera.k[0, 0] - 950.0) < 10.0
@@ -103,7 +105,9 @@ def test_calibrate_command_writes_camera_yaml(tmp_path: Path, capsys: pytest.Cap
     assert camera.camera2world.distance_to(camera2world) < 0.01
     assert "intrinsics from 6 of 6 images" in capsys.readouterr().out
     again = tmp_path / "again.yaml"
-    code = main(["calibrate", *board, "--camera", str(out), "--table", str(tmp_path / "table.png"), "--out", str(again)])
+    code = main(
+        ["calibrate", *board, "--camera", str(out), "--table", str(tmp_path / "table.png"), "--out", str(again)]
+    )
     assert code == 0
     assert load_camera(again).matrix == camera.matrix
 

@@ -33,7 +33,10 @@ def test_extrinsics_are_optional(tmp_path: Path) -> None:
         ("width: 640\nheight: [480\n", r"camera.yaml:3: expected valid YAML"),
         ("- 1\n- 2\n", r"camera.yaml:1: expected a YAML mapping"),
         ("width: 640\nheight: 480\n", r"camera.yaml:1: field 'camera_matrix': expected a 3x3 matrix.*found nothing"),
-        ("width: 640\nheight: 0\ncamera_matrix: []\n", r"camera.yaml:2: field 'height': expected an integer of at least 1"),
+        (
+            "width: 640\nheight: 0\ncamera_matrix: []\n",
+            r"camera.yaml:2: field 'height': expected an integer of at least 1",
+        ),
         (
             "width: 640\nheight: 480\ncamera_matrix: [[500, 0, 320], [0, 500, 240]]\n",
             r"camera.yaml:3: field 'camera_matrix': expected a 3x3 matrix",
@@ -57,5 +60,5 @@ def test_bad_camera_files_name_line_and_field(tmp_path: Path, text: str, match: 
 
 
 def test_missing_camera_file_is_an_input_error(tmp_path: Path) -> None:
-    with pytest.raises(VisionError, match="nope.yaml:0: expected a readable file"):
+    with pytest.raises(VisionError, match=r"nope\.yaml:0: expected a readable file"):
         load_camera(tmp_path / "nope.yaml")

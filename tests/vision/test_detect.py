@@ -9,7 +9,13 @@ from onedemo.geometry import Pose
 from onedemo.vision.camera import Camera
 from onedemo.vision.detect import MarkerDetector, locate
 from onedemo.vision.markers import MarkerMap
-from onedemo.vision.synthetic import centred_texel_map, default_intrinsics, marker_texture, render_markers, render_planes
+from onedemo.vision.synthetic import (
+    centred_texel_map,
+    default_intrinsics,
+    marker_texture,
+    render_markers,
+    render_planes,
+)
 
 FACING_CAMERA = Rotation.from_euler("x", 180, degrees=True)
 
@@ -44,7 +50,7 @@ def test_top_face_marker_gives_the_cube_centre_in_the_world(camera: Camera, mark
     }
     image = render_markers(camera, markers, truth, noise_sigma=1.0, rng=np.random.default_rng(1))
     assert camera.camera2world is not None
-    found = locate(MarkerDetector(markers, camera).detect(image), markers, camera.camera2world)
+    found = locate(MarkerDetector(markers, camera).detect(image), markers, camera.camera2world, camera)
     assert set(found) == set(truth)
     for name, pose in truth.items():
         assert found[name].object2world.distance_to(pose) < 0.005, name

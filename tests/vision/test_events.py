@@ -32,7 +32,7 @@ def test_events_file_is_read_and_merged_in_time_order(tmp_path: Path) -> None:
     records = merge(frames, script)
     kinds = [r.kind if isinstance(r, Event) else (r.t_s, r.gripper_closed) for r in records]
     assert kinds == [(0.0, False), (0.1, True), "start", (0.2, True), "waypoint", (0.3, False), "stop", (0.4, False)]
-    assert all(isinstance(r, Observation) or isinstance(r, Event) for r in records)
+    assert all(isinstance(r, Observation | Event) for r in records)
 
 
 @pytest.mark.parametrize(

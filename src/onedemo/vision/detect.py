@@ -6,12 +6,11 @@ corners with ``cv2.solvePnP`` and ``SOLVEPNP_IPPE_SQUARE`` (the planar-square so
 ``(-L/2, L/2, 0)``, ``(L/2, L/2, 0)``, ``(L/2, -L/2, 0)``, ``(-L/2, -L/2, 0)`` in the marker frame). Unknown ids are
 ignored. :func:`locate` turns marker poses into object poses in the world,
 ``object2world = camera2world @ marker2camera @ inverse(marker2object)``; when several markers of one object are
-seen, the one with the smallest reprojection error wins.
+seen, one ``solvePnP`` over all their corners (no longer coplanar) refines the pose of the best-reprojected one.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 import cv2
@@ -43,7 +42,7 @@ class Detection:
 
 @dataclass(frozen=True)
 class Sighting:
-    """An object located in the world from one of its markers."""
+    """An object located in the world from its markers (``marker_id``: the best-reprojected one)."""
 
     obj: str
     object2world: Pose
@@ -75,8 +74,7 @@ class MarkerDetector:
         params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
         self._detector = cv2.aruco.ArucoDetector(aruco_dictionary(markers.dictionary), params)
         self._lengths = {marker_id: marker.length_m for marker_id, marker in markers.markers.items()}
-        self._k = camera.k
-        self._dist = camera.dist
+        self._camera = camera
 
     def detect(self, image: NDArray[np.uint8]) -> list[Detection]:
         """Detects the known markers in a BGR or grey image; sorted by id."""
@@ -93,27 +91,55 @@ class MarkerDetector:
 
     def _pose(self, marker_id: int, quad: FloatArray, length_m: float) -> Detection:
         points = marker_corners(length_m)
-        _, rvec, tvec = cv2.solvePnP(points, quad, self._k, self._dist, flags=cv2.SOLVEPNP_IPPE_SQUARE)
-        projected, _ = cv2.projectPoints(points, rvec, tvec, self._k, self._dist)
-        error = float(np.sqrt(np.mean(np.sum((projected.reshape(4, 2) - quad) ** 2, axis=1))))
-        quat = Rotation.from_rotvec(np.asarray(rvec, dtype=float).ravel()).as_quat()
-        pose = Pose.from_list([*np.asarray(tvec, dtype=float).ravel(), *quat])
+        camera = self._camera
+        _, rvec, tvec = cv2.solvePnP(points, quad, camera.k, camera.dist, flags=cv2.SOLVEPNP_IPPE_SQUARE)
+        pose, error = _pose_and_error(points, quad, np.asarray(rvec, float), np.asarray(tvec, float), camera)
         return Detection(marker_id, pose, error, quad)
 
 
-def locate(detections: list[Detection], markers: MarkerMap, camera2world: Pose) -> dict[str, Sighting]:
-    """Object poses in the world from the detected markers, one per object (the best-reprojected marker)."""
-    best: dict[str, Sighting] = {}
+def locate(
+    detections: list[Detection], markers: MarkerMap, camera2world: Pose, camera: Camera | None = None
+) -> dict[str, Sighting]:
+    """Object poses in the world from the detected markers, one per object.
+
+    With one marker of an object in view, its pose gives the object's. With several and a ``camera``, one
+    ``solvePnP`` over all their corners (in the object frame, started from the best-reprojected marker's pose)
+    fits the object: the corners are no longer coplanar, which pins down the depth far better than one tag.
+    """
+    groups: dict[str, list[Detection]] = {}
     for detection in detections:
+        groups.setdefault(markers.markers[detection.marker_id].obj, []).append(detection)
+    found: dict[str, Sighting] = {}
+    for obj, group in groups.items():
+        best = min(group, key=lambda d: d.reprojection_px)
+        object2camera = best.marker2camera @ markers.markers[best.marker_id].marker2object.inverse()
+        error = best.reprojection_px
+        if camera is not None and len(group) > 1:
+            object2camera, error = _fit_object(group, markers, object2camera, camera)
+        found[obj] = Sighting(obj, camera2world @ object2camera, best.marker_id, error)
+    return found
+
+
+def _fit_object(group: list[Detection], markers: MarkerMap, guess: Pose, camera: Camera) -> tuple[Pose, float]:
+    points, pixels = [], []
+    for detection in group:
         marker = markers.markers[detection.marker_id]
-        current = best.get(marker.obj)
-        if current is not None and current.reprojection_px <= detection.reprojection_px:
-            continue
-        object2world = camera2world @ detection.marker2camera @ marker.marker2object.inverse()
-        best[marker.obj] = Sighting(marker.obj, object2world, detection.marker_id, detection.reprojection_px)
-    return best
+        m = marker.marker2object.matrix()
+        points.append(marker_corners(marker.length_m) @ m[:3, :3].T + m[:3, 3])
+        pixels.append(detection.corners_px)
+    obj, pix = np.vstack(points), np.vstack(pixels)
+    rvec0 = Rotation.from_quat(guess.quaternion).as_rotvec().reshape(3, 1)
+    tvec0 = np.asarray(guess.position, dtype=float).reshape(3, 1)
+    _, rvec, tvec = cv2.solvePnP(
+        obj, pix, camera.k, camera.dist, rvec0, tvec0, useExtrinsicGuess=True, flags=cv2.SOLVEPNP_ITERATIVE
+    )
+    return _pose_and_error(obj, pix, np.asarray(rvec, float), np.asarray(tvec, float), camera)
 
 
-def lengths_by_id(markers: MarkerMap) -> Mapping[int, float]:
-    """Marker id → side length in metres."""
-    return {marker_id: marker.length_m for marker_id, marker in markers.markers.items()}
+def _pose_and_error(
+    obj: FloatArray, pix: FloatArray, rvec: FloatArray, tvec: FloatArray, camera: Camera
+) -> tuple[Pose, float]:
+    projected, _ = cv2.projectPoints(obj, rvec, tvec, camera.k, camera.dist)
+    error = float(np.sqrt(np.mean(np.sum((projected.reshape(-1, 2) - pix) ** 2, axis=1))))
+    quat = Rotation.from_rotvec(np.asarray(rvec, dtype=float).ravel()).as_quat()
+    return Pose.from_list([*np.asarray(tvec, dtype=float).ravel(), *quat]), error

@@ -105,7 +105,7 @@ def record_live(
             t_s = clock() - start
             times.append(t_s)
             detections = detector.detect(image)
-            for name, sighting in locate(detections, markers, camera2world).items():
+            for name, sighting in locate(detections, markers, camera2world, camera).items():
                 tracks.setdefault(name, []).append(Sample(t_s, sighting.object2world, sighting.reprojection_px))
             key = cv2.waitKey(1) & 0xFF
             if key in QUIT_KEYS:

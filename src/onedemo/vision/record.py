@@ -69,7 +69,7 @@ def observe(frames: Iterable[tuple[float, NDArray[np.uint8]]], camera: Camera, m
     tracks: dict[str, list[Sample]] = {}
     for t_s, image in frames:
         times.append(t_s)
-        for name, sighting in locate(detector.detect(image), markers, camera2world).items():
+        for name, sighting in locate(detector.detect(image), markers, camera2world, camera).items():
             tracks.setdefault(name, []).append(Sample(t_s, sighting.object2world, sighting.reprojection_px))
     return Sightings(tuple(times), tracks)
 

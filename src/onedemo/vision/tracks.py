@@ -9,9 +9,10 @@ Each object's sightings form a track, filtered in three passes:
    ambiguity). If ``reacquire`` suspects in a row agree with each other (within the same gates) the object really
    moved while unseen: the track restarts at the first of them; otherwise they are dropped.
 3. **Median**: each accepted position is replaced by the component-wise median of the accepted positions in a
-   centred window of ``median_window`` samples, and the orientation by the window's medoid quaternion (the one
-   with the least summed angle to the others). This removes single-frame spikes and corner jitter without the
-   lag of a causal filter; the recording is filtered once it is complete.
+   centred window of ``median_window`` samples (narrowed at the ends of the track to stay symmetric), and the
+   orientation by the window's medoid quaternion (the one with the least summed angle to the others). This removes
+   single-frame spikes and corner jitter without the lag of a causal filter; the recording is filtered once it is
+   complete.
 
 A dropped sighting simply leaves the object out of that frame: DESIGN.md §3 says it keeps its last state.
 """
@@ -98,7 +99,8 @@ def _median(samples: Sequence[Sample], window: int) -> list[Sample]:
     rotations = Rotation.from_quat([s.pose.quaternion for s in samples])
     out = []
     for i, sample in enumerate(samples):
-        lo, hi = max(0, i - half), min(len(samples), i + half + 1)
+        reach = min(half, i, len(samples) - 1 - i)  # symmetric, so a steady motion is not biased at the ends
+        lo, hi = i - reach, i + reach + 1
         position = np.median(positions[lo:hi], axis=0)
         group = rotations[lo:hi]
         spread = [np.sum((group[j].inv() * group).magnitude()) for j in range(len(group))]
