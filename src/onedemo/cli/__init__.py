@@ -22,6 +22,8 @@ COMMANDS: dict[str, str] = {
     "plan": "plans with taught skills from an init scene to a goal scene and writes robot programs",
     "record": "records a demonstration log from ArUco-tagged objects seen by a camera",
     "calibrate": "calibrates a camera from ChArUco board images (intrinsics) and a board on the table (extrinsics)",
+    "simulate": "executes a planned program in the physics cell and checks the goal",
+    "demo": "teaches, learns, plans and executes a tower reversal in the simulated cell",
     "import-bag": "converts a ROS 2 bag (tf, PoseStamped, gripper Bool) into a demonstration log",
 }
 """Subcommand name → one-line help; the module is ``onedemo.cli.<name with _ for ->``."""

@@ -35,6 +35,7 @@ def teach_in_physics(
     rng: np.random.Generator,
     noise: Noise | None = CAMERA_NOISE,
     variation: Variation = HUMAN,
+    names: Sequence[str] | None = PAPER_SKILLS,
 ) -> dict[str, Skill]:
     """Demonstrates the paper's four skills in the physics cell, writes the log, and learns them.
 
@@ -43,16 +44,20 @@ def teach_in_physics(
         rng: Source of human variation and camera noise.
         noise: Camera noise, ``None`` for exact poses.
         variation: The teacher's human variation.
+        names: The skills' names in demonstration order, or ``None`` for the names onedemo derives.
 
     Returns:
-        Skill name → skill, for ``unstack``, ``place``, ``pick`` and ``stack``.
+        Skill name → skill, in demonstration order.
     """
     header, poses = paper_cell()
     teacher = VirtualTeacher(Cell(header, poses), rng, noise=noise, variation=variation)
     demonstrate_paper_skills(teacher)
     log = read_log(teacher.write(log_path))
-    skills = [extract(s, name=n) for s, n in zip(segments(log), PAPER_SKILLS, strict=True)]
-    return {s.name: s for s in skills}
+    skills: dict[str, Skill] = {}
+    for i, segment in enumerate(segments(log)):
+        skill = extract(segment, taken=list(skills), name=names[i] if names is not None else None)
+        skills[skill.name] = skill
+    return skills
 
 
 def tower_poses(order: Sequence[str], spot: str = "spot_1") -> tuple[Header, dict[str, Pose]]:

@@ -1,0 +1,121 @@
+"""Simulating a plan folder of ``onedemo plan``: the whole of ``onedemo simulate DIR`` as a library function.
+
+:func:`simulate_folder` builds the cell from ``DIR/init.json``, reads ``DIR/program.drl`` through the restricted
+interpreter, binds the steps of ``DIR/plan.json`` to their contracts (from the skill library when one is given,
+else from the ``# pre:`` / ``# effect:`` comments of the program's own skill functions), executes the program
+with every check (:func:`onedemo.sim.executor.execute`), and judges the goal on the final semantic network. The
+goal is the relational facts of ``DIR/goal.json`` grounded by the update function, without type facts and the
+gripper's state (as :func:`onedemo.planning.problem.goal_from_network` builds a problem's goal), together with
+the goal literals ``plan.json`` records. It writes ``DIR/final.json`` (the end state as a scene file) and, when
+offscreen rendering works, ``DIR/start.png`` and ``DIR/end.png``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from onedemo.errors import ProgramError
+from onedemo.jsonfile import read_text
+from onedemo.scene.files import read_scene, scene_network, write_scene
+from onedemo.scene.model import GRIPPER
+from onedemo.scene.network import SemanticNetwork, Triplet
+from onedemo.scene.predicates import is_static
+from onedemo.sim.cell import Cell
+from onedemo.sim.contract import Contract, bindings_from_plan, contract_of, contracts_from_drl, goal_from_plan
+from onedemo.sim.executor import ExecutionReport, ExecutorConfig, execute
+from onedemo.sim.interpreter import parse_program
+from onedemo.sim.render import RenderError, save_png
+from onedemo.skill.model import Skill
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """The outcome of simulating a plan folder.
+
+    Attributes:
+        execution: The executor's report.
+        goal: Every goal literal as ``(fact, must hold)``.
+        unmet: The goal literals the final network does not satisfy, in PDDL.
+        images: The images written.
+        note: Why images are missing, if they are.
+    """
+
+    execution: ExecutionReport
+    goal: tuple[tuple[Triplet, bool], ...]
+    unmet: tuple[str, ...]
+    images: tuple[Path, ...]
+    note: str | None
+
+    @property
+    def reached(self) -> bool:
+        """Whether the program ran through every check and the goal holds at the end."""
+        return self.execution.ok and not self.unmet
+
+
+def simulate_folder(
+    folder: Path | str,
+    skills: tuple[Skill, ...] | None = None,
+    config: ExecutorConfig | None = None,
+    images: bool = True,
+) -> SimulationResult:
+    """Executes ``DIR/program.drl`` in the cell of ``DIR/init.json`` and checks ``DIR``'s goal.
+
+    Args:
+        folder: The output folder of ``onedemo plan``.
+        skills: The skill records of the plan's skills; the program's condition comments when omitted.
+        config: How the executor drives the cell.
+        images: Whether to render ``start.png`` and ``end.png``.
+
+    Raises:
+        InputError: A file is missing or malformed (``LogError`` for scenes, ``ProgramError`` for the program).
+    """
+    folder = Path(folder)
+    init = read_scene(folder / "init.json")
+    program_path = folder / "program.drl"
+    if not program_path.exists() and (folder / "diagnosis.txt").exists():
+        raise ProgramError(str(program_path), 0, "expected a program, found none: the planner found no plan")
+    text = read_text(program_path, ProgramError)
+    program = parse_program(text, str(program_path))
+    contracts: dict[str, Contract] = (
+        {s.name: contract_of(s) for s in skills} if skills is not None else contracts_from_drl(text, str(program_path))
+    )
+    plan_path = folder / "plan.json"
+    steps = bindings_from_plan(plan_path, contracts) if plan_path.exists() else []
+    goal = _goal(folder)
+    cell = Cell.from_scene(init)
+    written: list[Path] = []
+    note = None
+    try:
+        if images:
+            written.append(save_png(cell, folder / "start.png"))
+    except RenderError as err:
+        note = str(err)
+    report = execute(cell, program, steps, config)
+    write_scene(folder / "final.json", cell.scene(str(folder / "final.json")))
+    try:
+        if images and note is None:
+            written.append(save_png(cell, folder / "end.png"))
+    except RenderError as err:
+        note = str(err)
+    unmet = tuple(_pddl(fact, value) for fact, value in goal if (fact in report.network.facts) != value)
+    return SimulationResult(report, goal, unmet, tuple(written), note)
+
+
+def _goal(folder: Path) -> tuple[tuple[Triplet, bool], ...]:
+    literals: set[tuple[Triplet, bool]] = set()
+    if (folder / "goal.json").exists():
+        literals.update((fact, True) for fact in goal_facts(scene_network(read_scene(folder / "goal.json"))))
+    if (folder / "plan.json").exists():
+        literals.update(goal_from_plan(folder / "plan.json") or [])
+    return tuple(sorted(literals))
+
+
+def goal_facts(goal: SemanticNetwork) -> list[Triplet]:
+    """The goal facts of a grounded goal scene: relational facts that do not mention a gripper, sorted."""
+    grippers = {name for name, node in goal.nodes.items() if node.kind == GRIPPER}
+    return sorted(t for t in goal.facts if not is_static(t.label) and not grippers.intersection(t.nodes))
+
+
+def _pddl(fact: Triplet, value: bool) -> str:
+    return str(fact) if value else f"(not {fact})"
