@@ -1,14 +1,18 @@
-"""Fast Downward through unified-planning's ``OneshotPlanner``.
+"""Fast Downward through unified-planning's engines ``fast-downward`` and ``fast-downward-opt``.
 
-The task's own PDDL text is read with unified-planning's PDDL reader and solved by the engine
-``fast-downward`` with the ``lama-first`` alias, or by ``fast-downward-opt`` (A* with LM-cut) for an optimal
-plan. unified-planning runs the planner in a temporary directory and kills it after the timeout. Its
-statuses map onto ours: solved (satisficing or optimal), proven unsolvable, timeout; anything else — an
-incomplete search that gave up, a crash, a parse failure — is an error whose reason says which.
+The task's own PDDL text is read with unified-planning's PDDL reader and solved by the engine that
+unified-planning registers as ``fast-downward`` (alias ``lama-first``), or as ``fast-downward-opt`` (A* with
+LM-cut) for an optimal plan. unified-planning runs the planner in a fresh temporary directory and kills it
+after the timeout; the engine classes are used directly, with one change: Fast Downward's intermediate
+``output.sas`` goes into that temporary directory too instead of the working directory, so concurrent calls
+never share it and nothing is left behind. Statuses map onto ours: solved (satisficing or optimal), proven
+unsolvable, timeout; anything else — an incomplete search that gave up, a crash, a parse failure — is an
+error whose reason says which.
 """
 
 from __future__ import annotations
 
+import os
 import time
 from typing import Any
 
@@ -27,7 +31,7 @@ class FastDownward:
         from unified_planning.engines import PlanGenerationResultStatus as UpStatus
         from unified_planning.exceptions import UPException
         from unified_planning.io import PDDLReader
-        from unified_planning.shortcuts import OneshotPlanner, get_environment
+        from unified_planning.shortcuts import get_environment
 
         get_environment().credits_stream = None
         start = time.monotonic()
@@ -35,8 +39,7 @@ class FastDownward:
             problem = PDDLReader().parse_problem_string(task.domain_pddl, task.problem_pddl)
         except (UPException, SyntaxError, ValueError) as err:
             return PlanResult(PlanStatus.ERROR, (), self.name, f"unified-planning could not read the task: {err}")
-        engine, params = ("fast-downward-opt", {}) if optimal else ("fast-downward", {"fast_downward_alias": ALIAS})
-        with OneshotPlanner(name=engine, params=params) as planner:
+        with _engine(optimal) as planner:
             result: Any = planner.solve(problem, timeout=timeout_s)
         elapsed = time.monotonic() - start
         log = "".join(m.message for m in result.log_messages or ())
@@ -47,11 +50,24 @@ class FastDownward:
             )
             return PlanResult(PlanStatus.SOLVED, steps, self.name, "", log, elapsed)
         if status == UpStatus.UNSOLVABLE_PROVEN:
-            return PlanResult(
-                PlanStatus.UNSOLVABLE_PROVEN, (), self.name, "Fast Downward proved the task unsolvable", log, elapsed
-            )
+            reason = "Fast Downward proved the task unsolvable"
+            return PlanResult(PlanStatus.UNSOLVABLE_PROVEN, (), self.name, reason, log, elapsed)
         if status == UpStatus.TIMEOUT:
             return PlanResult(PlanStatus.TIMEOUT, (), self.name, f"no plan within {timeout_s:g} s", log, elapsed)
-        return PlanResult(
-            PlanStatus.ERROR, (), self.name, f"Fast Downward ended with status {status.name}", log, elapsed
-        )
+        reason = f"Fast Downward ended with status {status.name}"
+        return PlanResult(PlanStatus.ERROR, (), self.name, reason, log, elapsed)
+
+
+def _engine(optimal: bool) -> Any:
+    """unified-planning's Fast Downward engine, keeping ``output.sas`` in the call's temporary directory."""
+    from up_fast_downward import FastDownwardOptimalPDDLPlanner, FastDownwardPDDLPlanner
+
+    base: Any = FastDownwardOptimalPDDLPlanner if optimal else FastDownwardPDDLPlanner
+
+    class InTempDir(base):  # type: ignore[misc, valid-type]
+        def _get_cmd(self, domain_filename: str, problem_filename: str, plan_filename: str) -> list[str]:
+            cmd: list[str] = super()._get_cmd(domain_filename, problem_filename, plan_filename)
+            sas = os.path.join(os.path.dirname(domain_filename), "output.sas")
+            return [*cmd[:2], "--sas-file", sas, *cmd[2:]]
+
+    return InTempDir() if optimal else InTempDir(fast_downward_alias=ALIAS)
