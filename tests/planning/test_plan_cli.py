@@ -2,27 +2,26 @@
 
 from __future__ import annotations
 
+import argparse
 import ast
 import json
+import sys
 from pathlib import Path
 from types import MappingProxyType
 
 import pytest
-from planning.tabletop import ARRANGEMENTS, SPOTS, arrangement_scene, paper_scenes, teach
-from planning.val import val_accepts
-
-import argparse
-import sys
 
 from onedemo.cli import plan as plan_command
-from onedemo.errors import InputError
 from onedemo.cli.learn import learn
 from onedemo.demo.log import write_log
 from onedemo.demo.synthetic import TOOL_DOWN, KinematicTeacher
+from onedemo.errors import InputError
 from onedemo.geometry import Pose
 from onedemo.names import PDDL_KEYWORDS
 from onedemo.scene.files import write_scene
 from onedemo.scene.model import Header, Node
+from planning.tabletop import ARRANGEMENTS, SPOTS, arrangement_scene, paper_scenes, teach
+from planning.val import val_accepts
 
 
 def main(argv: list[str]) -> int:

@@ -6,8 +6,6 @@ import itertools
 from pathlib import Path
 
 import pytest
-from planning.tabletop import paper_scenes, teach
-from planning.val import val_accepts
 
 from onedemo.planning.assembly import assemble
 from onedemo.planning.grounding import apply, ground, holds
@@ -18,6 +16,8 @@ from onedemo.planning.task import PlanningTask, PlanStatus, Step, make_task
 from onedemo.scene.files import scene_network
 from onedemo.scene.network import SemanticNetwork
 from onedemo.scene.predicates import default_predicates
+from planning.tabletop import paper_scenes, teach
+from planning.val import val_accepts
 
 
 @pytest.fixture(scope="module")

@@ -64,7 +64,7 @@ def _engine(optimal: bool) -> Any:
 
     base: Any = FastDownwardOptimalPDDLPlanner if optimal else FastDownwardPDDLPlanner
 
-    class InTempDir(base):  # type: ignore[misc, valid-type]
+    class InTempDir(base):  # type: ignore[misc]
         def _get_cmd(self, domain_filename: str, problem_filename: str, plan_filename: str) -> list[str]:
             cmd: list[str] = super()._get_cmd(domain_filename, problem_filename, plan_filename)
             sas = os.path.join(os.path.dirname(domain_filename), "output.sas")
