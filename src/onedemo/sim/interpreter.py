@@ -252,7 +252,7 @@ def _what(node: ast.AST) -> str:
         "Dict": "a dict",
     }
     kind = type(node).__name__
-    text = ast.unparse(node) if isinstance(node, ast.expr) else kind
+    text = ast.unparse(node).split("\n", 1)[0]
     return f"{kinds.get(kind, kind)} ({text[:40]})"
 
 

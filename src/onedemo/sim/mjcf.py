@@ -94,6 +94,7 @@ def build_mjcf(header: Header, poses: Mapping[str, Pose], config: CellConfig) ->
     visual = _element(root, "visual")
     _element(visual, "global", offwidth="1280", offheight="960")
     _element(visual, "quality", shadowsize="2048")
+    _element(visual, "headlight", ambient="0.3 0.3 0.3", diffuse="0.35 0.35 0.35")
     _assets(root)
     world = _element(root, "worldbody")
     centre, half = _table_extent(header, poses, config.table_margin_m)

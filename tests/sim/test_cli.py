@@ -1,0 +1,110 @@
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from onedemo.cli import main
+from onedemo.library import save_library
+from onedemo.scene.files import read_scene, scene_network, write_scene
+from onedemo.sim.scenarios import scene_of, teach_in_physics, tower_poses
+
+
+@pytest.fixture(scope="module")
+def plan_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A folder written by `onedemo plan` for a tower reversal, with skills taught in physics."""
+    root = tmp_path_factory.mktemp("plan")
+    skills = teach_in_physics(root / "teach.jsonl", np.random.default_rng(9), names=None)
+    save_library(root / "lib", list(skills.values()))
+    write_scene(root / "init.json", scene_of(*tower_poses(["yellow", "red", "green"], "spot_2"), source="init"))
+    write_scene(root / "goal.json", scene_of(*tower_poses(["green", "red", "yellow"], "spot_1"), source="goal"))
+    args = ["plan", "--library", str(root / "lib"), "--init", str(root / "init.json")]
+    assert main([*args, "--goal", str(root / "goal.json"), "--out", str(root / "out")]) == 0
+    return root / "out"
+
+
+def _copy(plan_dir: Path, tmp_path: Path) -> Path:
+    return Path(shutil.copytree(plan_dir, tmp_path / "out"))
+
+
+def test_simulate_runs_the_planned_program_and_reaches_the_goal(
+    plan_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = _copy(plan_dir, tmp_path)
+    assert main(["simulate", str(folder)]) == 0
+    out = capsys.readouterr().out
+    assert "goal reached" in out
+    assert "6. (stack_cube_on_cube gripper yellow red)  ok" in out
+    final = scene_network(read_scene(folder / "final.json"))
+    assert final.holds("is_stacked_on", "red", "green")
+    assert final.holds("is_occupying_spot", "green", "spot_1")
+    if "no images" not in out:
+        assert (folder / "start.png").stat().st_size > 1000
+        assert (folder / "end.png").stat().st_size > 1000
+
+
+def test_simulate_with_the_library_gives_the_same_verdict(plan_dir: Path, tmp_path: Path) -> None:
+    folder = _copy(plan_dir, tmp_path)
+    assert main(["simulate", str(folder), "--library", str(plan_dir.parent / "lib"), "--no-images"]) == 0
+    assert not (folder / "end.png").exists() or (plan_dir / "end.png").exists()
+
+
+def test_simulate_reports_a_program_that_stops_short_as_goal_not_reached(
+    plan_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = _copy(plan_dir, tmp_path)
+    lines = (folder / "program.drl").read_text().splitlines()
+    last_call = max(i for i, line in enumerate(lines) if line.startswith("stack_cube_on_cube("))
+    (folder / "program.drl").write_text("\n".join(lines[:last_call]) + "\n")
+    assert main(["simulate", str(folder), "--no-images"]) == 1
+    out = capsys.readouterr().out
+    assert "step 6 (stack_cube_on_cube gripper yellow red): the program ended before calling it" in out
+    assert "(is_stacked_on yellow red)" in out
+    assert (folder / "final.json").exists()
+
+
+def test_simulate_refuses_a_program_with_an_import(
+    plan_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = _copy(plan_dir, tmp_path)
+    text = (folder / "program.drl").read_text()
+    (folder / "program.drl").write_text("import os\n" + text)
+    assert main(["simulate", str(folder)]) == 2
+    assert (
+        capsys.readouterr().err.strip()
+        == f"error: {folder / 'program.drl'}:1: expected def, an assignment, a call or pass, found an import (import os)"
+    )
+
+
+def test_simulate_without_an_init_scene_is_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["simulate", str(tmp_path)]) == 2
+    assert "init.json" in capsys.readouterr().err
+
+
+def test_simulate_names_an_unknown_skill_in_the_plan(
+    plan_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = _copy(plan_dir, tmp_path)
+    plan = json.loads((folder / "plan.json").read_text())
+    plan["steps"][0]["skill"] = "fly"
+    (folder / "plan.json").write_text(json.dumps(plan))
+    assert main(["simulate", str(folder)]) == 2
+    assert "steps[0].skill': expected a skill of the program, found 'fly'" in capsys.readouterr().err
+
+
+def test_demo_teaches_learns_plans_and_executes_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out_dir = tmp_path / "demo"
+    assert main(["demo", "--out", str(out_dir)]) == 0
+    out = capsys.readouterr().out
+    for stage in ("1. teach", "2. learn", "3. plan", "4. execute", "goal reached"):
+        assert stage in out
+    assert "needs nothing is on top of ?cube1" in out
+    for name in ("teach.jsonl", "library/domain.pddl", "plan/program.drl", "plan/plan.json", "plan/final.json"):
+        assert (out_dir / name).exists(), name
+    final = scene_network(read_scene(out_dir / "plan" / "final.json"))
+    assert final.holds("is_stacked_on", "yellow", "red")
+    assert final.holds("is_stacked_on", "red", "green")
+    assert final.holds("is_occupying_spot", "green", "spot_3")
