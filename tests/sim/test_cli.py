@@ -73,10 +73,8 @@ def test_simulate_refuses_a_program_with_an_import(
     text = (folder / "program.drl").read_text()
     (folder / "program.drl").write_text("import os\n" + text)
     assert main(["simulate", str(folder)]) == 2
-    assert (
-        capsys.readouterr().err.strip()
-        == f"error: {folder / 'program.drl'}:1: expected def, an assignment, a call or pass, found an import (import os)"
-    )
+    expected = "expected def, an assignment, a call or pass, found an import (import os)"
+    assert capsys.readouterr().err.strip() == f"error: {folder / 'program.drl'}:1: {expected}"
 
 
 def test_simulate_without_an_init_scene_is_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
