@@ -22,13 +22,10 @@ from rich.console import Console
 from rich.markup import escape
 
 from onedemo.cli.learn import print_skill
-from onedemo.cli.simulate import print_result
 from onedemo.library import save_library
 from onedemo.planning.folder import step_words, write_plan_folder
 from onedemo.planning.session import plan_scenes
 from onedemo.scene.files import write_scene
-from onedemo.sim.folder import simulate_folder
-from onedemo.sim.scenarios import scene_of, teach_in_physics, tower_poses
 
 INIT_TOWER = ("yellow", "red", "green")
 GOAL_SPOT = "spot_3"
@@ -43,6 +40,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Runs the four stages and prints each."""
+    from onedemo.cli.simulate import print_result  # MuJoCo is imported only when the demo runs
+    from onedemo.sim.folder import simulate_folder
+    from onedemo.sim.scenarios import scene_of, teach_in_physics, tower_poses
+
     console = Console(highlight=False, soft_wrap=True)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)

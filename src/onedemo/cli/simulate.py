@@ -9,13 +9,15 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from rich.console import Console
 from rich.markup import escape
 
 from onedemo.library import load_library
-from onedemo.sim.executor import Status
-from onedemo.sim.folder import SimulationResult, simulate_folder
+
+if TYPE_CHECKING:  # MuJoCo is imported only when a simulation runs, so that other commands never need it
+    from onedemo.sim.folder import SimulationResult
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -29,6 +31,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Simulates the folder and prints the report."""
+    from onedemo.sim.folder import simulate_folder
+
     console = Console(highlight=False, soft_wrap=True)
     skills = load_library(args.library).skills if args.library is not None else None
     result = simulate_folder(args.folder, skills, images=not args.no_images)
@@ -38,6 +42,8 @@ def run(args: argparse.Namespace) -> int:
 
 def print_result(console: Console, result: SimulationResult, folder: Path) -> None:
     """Prints the steps, the verdict and the written files."""
+    from onedemo.sim.executor import Status
+
     execution = result.execution
     for step in execution.steps:
         mark = "[green]ok[/green]" if step.status is Status.COMPLETED else f"[red]{step.status.value}[/red]"
