@@ -31,7 +31,7 @@ from onedemo.scene.model import OBJECT, SPOT, Header, Observation
 from onedemo.scene.network import SemanticNetwork
 from onedemo.scene.predicates import PredicateSet
 from onedemo.scene.update import initial_network, update
-from onedemo.sim.mjcf import GRIPPER_BODY, CellConfig, body_name, build_mjcf, finger_position
+from onedemo.sim.mjcf import GRIPPER_BODY, CellConfig, body_name, build_mjcf, finger_position, mjcf_assets
 
 Observer = Callable[["Cell"], None]
 """Called after every physics step (recorders sample the cell through it)."""
@@ -67,7 +67,8 @@ class Cell:
         for node in header.nodes:
             if node.name not in all_poses:
                 raise LogError(source, 0, f"expected a pose for {node.name!r} to build the cell, found none")
-        self.model = mujoco.MjModel.from_xml_string(build_mjcf(header, all_poses, self.config))
+        xml = build_mjcf(header, all_poses, self.config)
+        self.model = mujoco.MjModel.from_xml_string(xml, mjcf_assets(header, self.config))
         self.data = mujoco.MjData(self.model)
         self.observers: list[Observer] = []
         self._objects = [n for n in header.nodes if n.kind == OBJECT]

@@ -20,6 +20,7 @@ import numpy as np
 from onedemo.geometry import FloatArray, Pose
 from onedemo.names import code_identifier
 from onedemo.scene.model import GRIPPER, OBJECT, SPOT, Header
+from onedemo.sim.aruco import ArucoConfig, add_camera, add_tag_assets, add_tag_plates, tag_assets
 
 GRIPPER_BODY = "gripper"
 FINGER_LENGTH_M = 0.06
@@ -52,6 +53,8 @@ class CellConfig:
         weld_timeconst_s: Stiffness of the grasp weld (MuJoCo solref time constant).
         settle_s: Physics time run after building the cell so that objects come to rest.
         table_margin_m: Table extent beyond the outermost node.
+        aruco: ArUco tags on the gripper and the objects, and the fixed camera that sees them
+            (:mod:`onedemo.sim.aruco`, :mod:`onedemo.sim.camera_rig`); ``None``: no tags, no such camera.
     """
 
     timestep_s: float = 0.002
@@ -62,6 +65,7 @@ class CellConfig:
     weld_timeconst_s: float = 0.004
     settle_s: float = 0.3
     table_margin_m: float = 0.2
+    aruco: ArucoConfig | None = None
 
 
 def body_name(index: int, name: str) -> str:
@@ -92,13 +96,18 @@ def build_mjcf(header: Header, poses: Mapping[str, Pose], config: CellConfig) ->
     root = ET.Element("mujoco", model="onedemo_cell")
     _element(root, "option", timestep=_num(config.timestep_s))
     visual = _element(root, "visual")
-    _element(visual, "global", offwidth="1280", offheight="960")
-    _element(visual, "quality", shadowsize="2048")
+    tags = config.aruco
+    width, height = (1280, 960) if tags is None else (max(1280, tags.width), max(960, tags.height))
+    _element(visual, "global", offwidth=str(width), offheight=str(height))
+    _element(visual, "quality", shadowsize="2048", **({} if tags is None else {"offsamples": str(tags.samples)}))
     _element(visual, "headlight", ambient="0.3 0.3 0.3", diffuse="0.35 0.35 0.35")
-    _assets(root)
+    asset = _assets(root)
     world = _element(root, "worldbody")
     centre, half = _table_extent(header, poses, config.table_margin_m)
     _lights_and_camera(world, centre, header.table_z)
+    if tags is not None:
+        add_tag_assets(asset, header, tags)
+        add_camera(world, tags, centre, header.table_z)
     _element(
         world,
         "geom",
@@ -116,7 +125,9 @@ def build_mjcf(header: Header, poses: Mapping[str, Pose], config: CellConfig) ->
         if node.kind == SPOT:
             _spot(world, name, node.size_m, pose, header.table_z, colour_of(node.name, index))
         elif node.kind == OBJECT:
-            _object(world, name, node.cls, node.size_m, pose, config, colour_of(node.name, index))
+            body = _object(world, name, node.cls, node.size_m, pose, config, colour_of(node.name, index))
+            if tags is not None:
+                add_tag_plates(body, node.name, header, tags)
             _element(
                 equality,
                 "weld",
@@ -126,12 +137,18 @@ def build_mjcf(header: Header, poses: Mapping[str, Pose], config: CellConfig) ->
                 active="false",
                 solref=f"{_num(config.weld_timeconst_s)} 1",
             )
-    gripper = poses[header.gripper.name]
-    _gripper(world, gripper, config.max_opening_m)
+    gripper = _gripper(world, poses[header.gripper.name], config.max_opening_m)
+    if tags is not None:
+        add_tag_plates(gripper, header.gripper.name, header, tags)
     return ET.tostring(root, encoding="unicode")
 
 
-def _assets(root: ET.Element) -> None:
+def mjcf_assets(header: Header, config: CellConfig) -> dict[str, bytes]:
+    """The files the MJCF of :func:`build_mjcf` refers to (the tag textures), for ``MjModel.from_xml_string``."""
+    return {} if config.aruco is None else tag_assets(header, config.aruco)
+
+
+def _assets(root: ET.Element) -> ET.Element:
     asset = _element(root, "asset")
     _element(
         asset,
@@ -156,6 +173,7 @@ def _assets(root: ET.Element) -> None:
         height="256",
     )
     _element(asset, "material", name="table", texture="wood", texrepeat="8 8", reflectance="0.05")
+    return asset
 
 
 def _lights_and_camera(world: ET.Element, centre: FloatArray, table_z: float) -> None:
@@ -199,7 +217,7 @@ def _object(
     pose: Pose,
     config: CellConfig,
     rgba: str,
-) -> None:
+) -> ET.Element:
     body = _element(world, "body", name=name, pos=_vec(pose.position), quat=_quat(pose))
     _element(body, "freejoint", name=f"{name}_free")
     sx, sy, sz = (max(v, 0.005) for v in size)
@@ -214,9 +232,10 @@ def _object(
         friction=f"{_num(config.friction)} 0.005 0.0001",
         rgba=rgba,
     )
+    return body
 
 
-def _gripper(world: ET.Element, pose: Pose, opening_m: float) -> None:
+def _gripper(world: ET.Element, pose: Pose, opening_m: float) -> ET.Element:
     body = _element(world, "body", name=GRIPPER_BODY, mocap="true", pos=_vec(pose.position), quat=_quat(pose))
     _element(body, "site", name="tcp", size="0.004", rgba="1 0 0 1")
     visual = {"contype": "0", "conaffinity": "0", "mass": "0"}
@@ -252,6 +271,7 @@ def _gripper(world: ET.Element, pose: Pose, opening_m: float) -> None:
             rgba="0.2 0.2 0.22 1",
             **visual,
         )
+    return body
 
 
 def _element(parent: ET.Element, tag: str, **attributes: str) -> ET.Element:

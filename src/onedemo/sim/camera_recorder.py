@@ -1,0 +1,148 @@
+"""Recording a demonstration through the simulated camera: render, detect, locate, filter, log.
+
+:class:`CameraRecorder` is an observer of a tagged :class:`~onedemo.sim.cell.Cell` (called after every physics
+step). Every ``1 / rate_hz`` seconds of simulated time it renders the fixed ArUco camera of
+:mod:`onedemo.sim.camera_rig` and runs onedemo's own detection on the image, exactly as ``onedemo record`` does on a
+real camera's frames: :class:`~onedemo.vision.detect.MarkerDetector` (ArUco corners, ``SOLVEPNP_IPPE_SQUARE``) and
+:func:`~onedemo.vision.detect.locate` (marker offsets of :func:`onedemo.sim.aruco.marker_map`, the exact extrinsics,
+one joint PnP when an object shows several tags). The image is not kept, only the sightings. The default rate is
+10 Hz: the teacher pauses at least 0.15 s at every waypoint and after every grasp or release before moving on, so
+a 10 Hz frame always falls inside the pause and the learned skill is the same as from a 30 Hz log, while a frame
+costs ~40 ms (render and detect at 1280x720 on a software OpenGL), a third of what 30 Hz would take.
+
+Two signals come from the robot, not from the camera, as in the paper's cell: the TCP pose (the controller's
+forward kinematics; the gripper's own tag is often out of view when the arm is high) and the gripper state (the
+gripper button), whose changes are noted at the physics step they happen. When the demonstration is over,
+:meth:`CameraRecorder.records` runs each object's track through the outlier filter of :mod:`onedemo.vision.tracks`
+and merges the frames with the teacher's button presses (:func:`onedemo.vision.events.merge`) into the records of
+a DESIGN.md §3 log; an object dropped by the filter or not seen is left out of that frame.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from onedemo.demo.log import Event, Record
+from onedemo.geometry import Pose
+from onedemo.sim.aruco import marker_map
+from onedemo.sim.camera_rig import CameraRenderer, aruco_of, camera_of
+from onedemo.sim.cell import Cell
+from onedemo.vision.detect import MarkerDetector, locate
+from onedemo.vision.events import EventScript, GripperChange, merge
+from onedemo.vision.tracks import FilterSettings, Sample, TrackReport, filter_track
+
+
+@dataclass(frozen=True)
+class CameraTiming:
+    """Where a recording's wall time went: frames, and seconds spent rendering and detecting."""
+
+    frames: int
+    render_s: float
+    detect_s: float
+
+    @property
+    def frames_per_s(self) -> float:
+        """Frames rendered and detected per second of wall time."""
+        spent = self.render_s + self.detect_s
+        return self.frames / spent if spent > 0 else 0.0
+
+
+class CameraRecorder:
+    """Watches a tagged cell through its ArUco camera while it runs (stop with :meth:`close`).
+
+    Args:
+        cell: A cell built with :attr:`~onedemo.sim.mjcf.CellConfig.aruco`.
+        rate_hz: Frames per second of simulated time.
+        pixel_noise: Standard deviation of Gaussian sensor noise added to each grey image (grey levels).
+        rng: Source of the sensor noise; required when ``pixel_noise`` is positive.
+
+    Raises:
+        ValueError: The cell has no tags, or noise is asked for without an ``rng``.
+        RenderError: No offscreen OpenGL context could be made.
+    """
+
+    def __init__(
+        self, cell: Cell, rate_hz: float = 10.0, pixel_noise: float = 0.0, rng: np.random.Generator | None = None
+    ) -> None:
+        if pixel_noise > 0 and rng is None:
+            raise ValueError("sensor noise needs an rng")
+        self.cell = cell
+        self.camera = camera_of(cell)
+        self.markers = marker_map(cell.header, aruco_of(cell))
+        self.period_s = 1.0 / rate_hz
+        self.pixel_noise = pixel_noise
+        self.rng = rng
+        self.times: list[float] = []
+        self.tracks: dict[str, list[Sample]] = {}
+        self.tcp: dict[float, Pose] = {}
+        self.gripper: list[GripperChange] = [GripperChange(round(cell.t_s, 6), cell.closed)] if cell.closed else []
+        self._closed = cell.closed
+        self._detector = MarkerDetector(self.markers, self.camera)
+        self._camera2world = self.camera.camera2world or Pose.identity()  # camera_of always sets it
+        self._renderer = CameraRenderer(cell)
+        self._next_frame_s = cell.t_s
+        self._render_s = 0.0
+        self._detect_s = 0.0
+        self._frame(cell)
+        cell.observers.append(self._frame)
+
+    def close(self) -> None:
+        """Stops watching and frees the renderer."""
+        if self._frame in self.cell.observers:
+            self.cell.observers.remove(self._frame)
+        self._renderer.close()
+
+    @property
+    def timing(self) -> CameraTiming:
+        """Frames so far and the wall time spent on them."""
+        return CameraTiming(len(self.times), self._render_s, self._detect_s)
+
+    def records(
+        self, events: Sequence[Event], settings: FilterSettings | None = None
+    ) -> tuple[list[Record], dict[str, TrackReport]]:
+        """The log's records: filtered camera poses, the robot's TCP and gripper state, and the button presses.
+
+        Args:
+            events: The teacher's button presses, in time order.
+            settings: Thresholds of the outlier filter.
+
+        Returns:
+            The records, and what the filter kept and dropped per object.
+        """
+        settings = settings or FilterSettings()
+        gripper = self.cell.header.gripper.name
+        by_time: dict[float, dict[str, Pose]] = {t: {gripper: self.tcp[t]} for t in self.times}
+        reports: dict[str, TrackReport] = {}
+        for name in sorted(self.tracks):
+            kept, reports[name] = filter_track(self.tracks[name], settings)
+            for sample in kept:
+                by_time[sample.t_s][name] = sample.pose
+        script = EventScript("<teacher>", tuple(events), tuple(self.gripper), tuple(range(1, len(events) + 1)))
+        return merge([(t, by_time[t]) for t in self.times], script), reports
+
+    def _frame(self, cell: Cell) -> None:
+        t_s = round(cell.t_s, 6)
+        if cell.closed != self._closed:
+            self._closed = cell.closed
+            self.gripper.append(GripperChange(t_s, cell.closed))
+        if cell.t_s + 1e-9 < self._next_frame_s:
+            return
+        self._next_frame_s += self.period_s
+        started = time.perf_counter()
+        image = self._renderer.grey(cell)
+        if self.pixel_noise > 0 and self.rng is not None:
+            noisy = image + self.rng.normal(0.0, self.pixel_noise, image.shape)
+            image = np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+        rendered = time.perf_counter()
+        found = locate(self._detector.detect(image), self.markers, self._camera2world, self.camera)
+        self._render_s += rendered - started
+        self._detect_s += time.perf_counter() - rendered
+        self.times.append(t_s)
+        self.tcp[t_s] = cell.gripper_pose()
+        for name, sighting in found.items():
+            if name != cell.header.gripper.name:
+                self.tracks.setdefault(name, []).append(Sample(t_s, sighting.object2world, sighting.reprojection_px))
