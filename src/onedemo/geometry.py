@@ -58,8 +58,15 @@ class Pose:
         return [*self.position, *self.quaternion]
 
     def rotation(self) -> FloatArray:
-        """The 3x3 rotation matrix."""
-        return np.asarray(Rotation.from_quat(self.quaternion).as_matrix(), dtype=float)
+        """The 3x3 rotation matrix (of the unit quaternion, written out: this is on the hot path of h)."""
+        x, y, z, w = self.quaternion
+        return np.array(
+            [
+                [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+            ]
+        )
 
     def matrix(self) -> FloatArray:
         """The 4x4 homogeneous matrix."""

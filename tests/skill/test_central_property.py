@@ -9,7 +9,7 @@ from onedemo.demo.log import read_log, write_log
 from onedemo.demo.segment import segments
 from onedemo.demo.synthetic import KinematicTeacher, Noise, random_actions, random_cell
 from onedemo.skill.apply import apply, unmet_preconditions
-from onedemo.skill.extract import extract
+from onedemo.skill.extract import extract, observed_facts
 
 
 def test_every_learned_skill_maps_its_observed_start_state_to_its_observed_end_state(tmp_path: Path) -> None:
@@ -26,7 +26,8 @@ def test_every_learned_skill_maps_its_observed_start_state_to_its_observed_end_s
         for segment in segments(read_log(path)):
             skill = extract(segment)
             args = [p.node for p in skill.parameters]
-            assert unmet_preconditions(segment.before.facts, skill, args) == [], (trial, skill.name)
-            assert apply(segment.before.facts, skill, args) == segment.after.facts, (trial, skill.name)
+            before, after = observed_facts(segment)  # a node not yet seen at k is not changed by the skill
+            assert unmet_preconditions(before, skill, args) == [], (trial, skill.name)
+            assert apply(before, skill, args) == after, (trial, skill.name)
             checked += 1
     assert checked >= 30

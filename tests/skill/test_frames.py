@@ -7,7 +7,7 @@ from onedemo.demo.log import read_log, write_log
 from onedemo.demo.segment import segments
 from onedemo.demo.synthetic import KinematicTeacher, paper_cell
 from onedemo.geometry import Pose
-from onedemo.scene.model import Node
+from onedemo.scene.model import Node, Observation
 from onedemo.scene.network import SemanticNetwork, Triplet
 from onedemo.skill.diff import pi_sets
 from onedemo.skill.extract import extract
@@ -134,3 +134,19 @@ def test_the_nearest_object_rule_is_available_for_ablations(tmp_path: Path) -> N
     assert (pick.frame.branch, pick.frame.node, pick.frame.instant) == ("nearest", "red", "k")
     # above the target spot, the spot is the nearest node; its pose at the start is used (the rule knows no k+λ)
     assert (place.frame.branch, place.frame.node, place.frame.instant) == ("nearest", "spot_3", "k")
+
+
+def test_an_object_first_seen_during_a_segment_is_not_an_effect(tmp_path: Path) -> None:
+    header, poses = paper_cell()
+    teacher = KinematicTeacher(header, poses)
+    teacher.pick("red")
+    first = teacher.records[0]
+    assert isinstance(first, Observation)
+    teacher.records[0] = Observation(
+        first.t_s, MappingProxyType({k: v for k, v in first.poses.items() if k != "yellow"}), first.gripper_closed
+    )  # the camera missed yellow in the first frame
+    path = tmp_path / "late.jsonl"
+    write_log(path, header, teacher.records)
+    (pick,) = [extract(s) for s in segments(read_log(path))]
+    assert {p.node for p in pick.parameters} == {"gripper", "red", "spot_2"}
+    assert not any(lit.label.startswith("is_a") for lit in pick.effects)

@@ -19,6 +19,7 @@ from bisect import bisect_right
 from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from itertools import pairwise
+from types import MappingProxyType
 from typing import Literal
 
 from onedemo.demo.log import DemoLog, Event
@@ -138,6 +139,7 @@ def segments(log: DemoLog, predicates: PredicateSet | None = None, split: bool =
         elif record.kind == "stop" and start is not None and current is not None:
             t_start, line, before, closed_at_start = start
             assert before is not None  # read_log guarantees a frame inside every segment
+            before = _backfill(before, current, log, predicates)
             out.append(
                 Segment(
                     len(out),
@@ -154,6 +156,28 @@ def segments(log: DemoLog, predicates: PredicateSet | None = None, split: bool =
             )
             start = None
     return out
+
+
+def _backfill(
+    before: SemanticNetwork, after: SemanticNetwork, log: DemoLog, predicates: PredicateSet | None
+) -> SemanticNetwork:
+    """G_k completed with the nodes first seen during the segment, at their first observed pose.
+
+    A node that the camera had not seen yet at k (a dropped detection) has not moved before it is seen:
+    leaving it out would make its arrival look like an effect of the skill, on it and on the derived facts
+    of its neighbours (a spot under it would seem to have been free).
+    """
+    missing = set(after.nodes) - set(before.nodes)
+    if not missing:
+        return before
+    first: dict[str, Pose] = {}
+    for record in log.records:
+        if isinstance(record, Observation):
+            for name in missing - set(first):
+                if name in record.poses:
+                    first[name] = record.poses[name]
+    seen = Observation(before.t_s, MappingProxyType(first), before.gripper_closed)
+    return update(before, seen, log.header, predicates)
 
 
 def split_at_gripper(segment: Segment, timeline: list[tuple[float, SemanticNetwork]]) -> list[Segment]:

@@ -12,13 +12,14 @@ Two evaluators give the same Π: ``"vector"`` (numpy over all pairs at once, the
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
+from functools import lru_cache
 from types import MappingProxyType
 from typing import Literal
 
 import numpy as np
 
 from onedemo.geometry import Pose
-from onedemo.scene.geometry_arrays import BoolArray, SceneArrays
+from onedemo.scene.geometry_arrays import BoolArray, IntArray, SceneArrays
 from onedemo.scene.model import Header, Node, Observation
 from onedemo.scene.network import SemanticNetwork, Triplet
 from onedemo.scene.predicates import PredicateSet, Relation, default_predicates, matches, static_facts
@@ -109,19 +110,26 @@ def _matrix(name: str, facts: set[Triplet], index: Mapping[str, int]) -> BoolArr
     return out
 
 
-def _candidates(relation: Relation, nodes: tuple[Node, ...]) -> BoolArray:
-    first = np.array([matches(relation.kinds[0], node) for node in nodes], dtype=bool)
-    second = np.array([matches(relation.kinds[1], node) for node in nodes], dtype=bool)
+def _candidates(relation: Relation, nodes: tuple[Node, ...]) -> tuple[IntArray, IntArray]:
+    return _candidate_pairs(relation.kinds, nodes)
+
+
+@lru_cache(maxsize=256)
+def _candidate_pairs(kinds: tuple[str, str], nodes: tuple[Node, ...]) -> tuple[IntArray, IntArray]:
+    """The ordered pairs of distinct nodes whose kinds fit, as index arrays (cached: the nodes rarely change)."""
+    first = np.array([matches(kinds[0], node) for node in nodes], dtype=bool)
+    second = np.array([matches(kinds[1], node) for node in nodes], dtype=bool)
     mask = np.outer(first, second)
     np.fill_diagonal(mask, False)
-    return mask
+    ia, ib = np.nonzero(mask)
+    return ia, ib
 
 
 def _relation_vector(
     relation: Relation, arrays: SceneArrays, done: Mapping[str, BoolArray], before: BoolArray
 ) -> BoolArray:
     n = len(arrays.nodes)
-    ia, ib = np.nonzero(_candidates(relation, arrays.nodes))
+    ia, ib = _candidates(relation, arrays.nodes)
     enter = np.ones(len(ia), dtype=bool)
     stay = np.ones(len(ia), dtype=bool)
     for condition in relation.conditions:

@@ -1,10 +1,11 @@
 """From a demonstrated segment to a skill: the paper's section 2 end to end.
 
-For a segment with G_k, G_k+λ and D_s: compute Π+, Π−, Π= (:mod:`onedemo.skill.diff`), the nodes of
-interest, preconditions and effects (:mod:`onedemo.skill.conditions`), lift them to typed parameters
-(:mod:`onedemo.skill.lift`), choose the reference frame A with the decision tree of Fig. 5
-(:mod:`onedemo.skill.frames`), express every waypoint in A (gripper2frame = A⁻¹ · gripper2world) and record
-where each moved object of interest ends up in A. The result carries its provenance.
+For a segment with G_k, G_k+λ and D_s: compute Π+, Π−, Π= (:mod:`onedemo.skill.diff`) over the nodes
+observed at both instants, then the nodes of interest, preconditions and effects
+(:mod:`onedemo.skill.conditions`), lift them to typed parameters (:mod:`onedemo.skill.lift`), choose the
+reference frame A with the decision tree of Fig. 5 (:mod:`onedemo.skill.frames`), express every waypoint in
+A (gripper2frame = A⁻¹ · gripper2world) and record where each moved object of interest ends up in A. The
+result carries its provenance.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from pathlib import Path
 
 from onedemo.demo.segment import Segment
 from onedemo.scene.model import OBJECT
+from onedemo.scene.network import Triplet
 from onedemo.skill.conditions import PAPER, Method, conditions
 from onedemo.skill.diff import pi_sets
 from onedemo.skill.frames import held_object, nearest_frame, select_frame
@@ -39,7 +41,7 @@ def extract(segment: Segment, taken: Collection[str] = (), name: str | None = No
         The skill.
     """
     before, after = segment.before, segment.after
-    pi = pi_sets(before.facts, after.facts)
+    pi = pi_sets(*observed_facts(segment))
     cond = conditions(pi, method)
     nodes = {node.name: node for node in segment.header.nodes}
     focus = held_object(pi.plus) or held_object(pi.minus) or held_object(pi.same)
@@ -76,6 +78,18 @@ def extract(segment: Segment, taken: Collection[str] = (), name: str | None = No
         provenance=(_provenance(segment),),
         classes=tuple(sorted({node.cls for node in segment.header.nodes})),
     )
+
+
+def observed_facts(segment: Segment) -> tuple[frozenset[Triplet], frozenset[Triplet]]:
+    """Π(k) and Π(k+λ) over the nodes seen at both instants.
+
+    A node that enters the network during the segment was not yet seen at k (a dropped detection), and its
+    triplets appearing at k+λ are no effect of the skill; the same holds for one that leaves it.
+    """
+    common = set(segment.before.nodes) & set(segment.after.nodes)
+    before = frozenset(t for t in segment.before.facts if common.issuperset(t.nodes))
+    after = frozenset(t for t in segment.after.facts if common.issuperset(t.nodes))
+    return before, after
 
 
 def _provenance(segment: Segment) -> Provenance:
