@@ -77,11 +77,11 @@ class ArucoConfig:
     camera: str = "aruco"
     width: int = 1280
     height: int = 720
-    fovy_deg: float = 40.0
-    distance_m: float = 0.6
+    fovy_deg: float = 35.0
+    distance_m: float = 0.56
     elevation_deg: float = 45.0
     azimuth_deg: float = 0.0
-    target_height_m: float = 0.08
+    target_height_m: float = 0.1
     samples: int = 0
 
     def __post_init__(self) -> None:

@@ -5,7 +5,10 @@ step). Every ``1 / rate_hz`` seconds of simulated time it renders the fixed ArUc
 :mod:`onedemo.sim.camera_rig` and runs onedemo's own detection on the image, exactly as ``onedemo record`` does on a
 real camera's frames: :class:`~onedemo.vision.detect.MarkerDetector` (ArUco corners, ``SOLVEPNP_IPPE_SQUARE``) and
 :func:`~onedemo.vision.detect.locate` (marker offsets of :func:`onedemo.sim.aruco.marker_map`, the exact extrinsics,
-one joint PnP when an object shows several tags). The image is not kept, only the sightings. The default rate is
+one joint PnP when an object shows several tags). Before locating, a tag seen more than ``max_view_deg`` (70°)
+from head-on is set aside (:func:`facing_camera`): a tag on a side face seen almost edge-on has corners a pixel
+apart and often the flipped solution of the planar pose ambiguity, and one such tag drags the joint PnP of its
+object by centimetres. The image is not kept, only the sightings. The default rate is
 10 Hz: the teacher pauses at least 0.15 s at every waypoint and after every grasp or release before moving on, so
 a 10 Hz frame always falls inside the pause and the learned skill is the same as from a 30 Hz log, while a frame
 costs ~40 ms (render and detect at 1280x720 on a software OpenGL), a third of what 30 Hz would take.
@@ -15,7 +18,8 @@ forward kinematics; the gripper's own tag is often out of view when the arm is h
 gripper button), whose changes are noted at the physics step they happen. When the demonstration is over,
 :meth:`CameraRecorder.records` runs each object's track through the outlier filter of :mod:`onedemo.vision.tracks`
 and merges the frames with the teacher's button presses (:func:`onedemo.vision.events.merge`) into the records of
-a DESIGN.md §3 log; an object dropped by the filter or not seen is left out of that frame.
+a DESIGN.md §3 log; an object dropped by the filter or not seen is left out of that frame. :func:`observe_scene`
+takes a single frame of a still cell as a scene (the initial state of a planning problem, seen by the camera).
 """
 
 from __future__ import annotations
@@ -23,17 +27,35 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
 from onedemo.demo.log import Event, Record
 from onedemo.geometry import Pose
+from onedemo.scene.files import Scene
+from onedemo.scene.model import Observation
 from onedemo.sim.aruco import marker_map
 from onedemo.sim.camera_rig import CameraRenderer, aruco_of, camera_of
 from onedemo.sim.cell import Cell
-from onedemo.vision.detect import MarkerDetector, locate
+from onedemo.vision.detect import Detection, MarkerDetector, locate
 from onedemo.vision.events import EventScript, GripperChange, merge
 from onedemo.vision.tracks import FilterSettings, Sample, TrackReport, filter_track
+
+MAX_VIEW_DEG = 70.0
+"""Tags seen farther than this from head-on are not used."""
+
+
+def facing_camera(detections: Sequence[Detection], max_view_deg: float = MAX_VIEW_DEG) -> list[Detection]:
+    """The detections whose estimated tag normal is within ``max_view_deg`` of the line of sight to the camera."""
+    kept = []
+    for detection in detections:
+        position = np.asarray(detection.marker2camera.position, dtype=float)
+        normal = detection.marker2camera.rotation()[:, 2]
+        cosine = float(-normal @ position) / max(float(np.linalg.norm(position)), 1e-12)
+        if cosine >= np.cos(np.radians(max_view_deg)):
+            kept.append(detection)
+    return kept
 
 
 @dataclass(frozen=True)
@@ -59,6 +81,7 @@ class CameraRecorder:
         rate_hz: Frames per second of simulated time.
         pixel_noise: Standard deviation of Gaussian sensor noise added to each grey image (grey levels).
         rng: Source of the sensor noise; required when ``pixel_noise`` is positive.
+        max_view_deg: Tags seen farther than this from head-on are not used.
 
     Raises:
         ValueError: The cell has no tags, or noise is asked for without an ``rng``.
@@ -66,7 +89,12 @@ class CameraRecorder:
     """
 
     def __init__(
-        self, cell: Cell, rate_hz: float = 10.0, pixel_noise: float = 0.0, rng: np.random.Generator | None = None
+        self,
+        cell: Cell,
+        rate_hz: float = 10.0,
+        pixel_noise: float = 0.0,
+        rng: np.random.Generator | None = None,
+        max_view_deg: float = MAX_VIEW_DEG,
     ) -> None:
         if pixel_noise > 0 and rng is None:
             raise ValueError("sensor noise needs an rng")
@@ -76,6 +104,7 @@ class CameraRecorder:
         self.period_s = 1.0 / rate_hz
         self.pixel_noise = pixel_noise
         self.rng = rng
+        self.max_view_deg = max_view_deg
         self.times: list[float] = []
         self.tracks: dict[str, list[Sample]] = {}
         self.tcp: dict[float, Pose] = {}
@@ -138,7 +167,8 @@ class CameraRecorder:
             noisy = image + self.rng.normal(0.0, self.pixel_noise, image.shape)
             image = np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
         rendered = time.perf_counter()
-        found = locate(self._detector.detect(image), self.markers, self._camera2world, self.camera)
+        detections = facing_camera(self._detector.detect(image), self.max_view_deg)
+        found = locate(detections, self.markers, self._camera2world, self.camera)
         self._render_s += rendered - started
         self._detect_s += time.perf_counter() - rendered
         self.times.append(t_s)
@@ -146,3 +176,24 @@ class CameraRecorder:
         for name, sighting in found.items():
             if name != cell.header.gripper.name:
                 self.tracks.setdefault(name, []).append(Sample(t_s, sighting.object2world, sighting.reprojection_px))
+
+
+def observe_scene(cell: Cell, source: str = "<camera>") -> Scene:
+    """What one frame of the cell's camera shows, as a scene: detected objects, the robot's TCP and gripper state.
+
+    An object whose tags are not seen is left out of the scene (it is not in the network until it is seen).
+
+    Raises:
+        ValueError: The cell has no tags.
+        RenderError: No offscreen OpenGL context could be made.
+    """
+    camera = camera_of(cell)
+    markers = marker_map(cell.header, aruco_of(cell))
+    with CameraRenderer(cell) as renderer:
+        image = renderer.grey(cell)
+    detections = facing_camera(MarkerDetector(markers, camera).detect(image))
+    found = locate(detections, markers, camera.camera2world or Pose.identity(), camera)
+    gripper = cell.header.gripper.name
+    poses = {name: s.object2world for name, s in sorted(found.items()) if name != gripper}
+    poses[gripper] = cell.gripper_pose()
+    return Scene(source, cell.header, Observation(round(cell.t_s, 6), MappingProxyType(poses), cell.closed))
