@@ -25,6 +25,7 @@ COMMANDS: dict[str, str] = {
     "simulate": "executes a planned program in the physics cell and checks the goal",
     "demo": "teaches, learns, plans and executes a tower reversal in the simulated cell",
     "import-bag": "converts a ROS 2 bag (tf, PoseStamped, gripper Bool) into a demonstration log",
+    "study": "runs the paper's validation campaign with simulated volunteers, executed and ablated",
 }
 """Subcommand name → one-line help; the module is ``onedemo.cli.<name with _ for ->``."""
 

@@ -22,15 +22,15 @@ from onedemo.study.arrangement import Arrangement
 
 REFERENCE_DOMAIN = """(define (domain tabletop-reference)
   (:requirements :strips :typing)
-  (:types block place)
-  (:predicates (on ?x - block ?y - block) (at ?x - block ?p - place) (clear ?x - block)
-               (free ?p - place) (holding ?x - block) (handempty))
+  (:types block location)
+  (:predicates (on ?x - block ?y - block) (at ?x - block ?p - location) (clear ?x - block)
+               (free ?p - location) (holding ?x - block) (handempty))
   (:action pick
-    :parameters (?x - block ?p - place)
+    :parameters (?x - block ?p - location)
     :precondition (and (at ?x ?p) (clear ?x) (handempty))
     :effect (and (holding ?x) (free ?p) (not (at ?x ?p)) (not (handempty))))
   (:action place
-    :parameters (?x - block ?p - place)
+    :parameters (?x - block ?p - location)
     :precondition (and (holding ?x) (free ?p))
     :effect (and (at ?x ?p) (handempty) (not (free ?p)) (not (holding ?x))))
   (:action unstack
@@ -109,7 +109,7 @@ def reference_problem(init: Arrangement, goal: Arrangement) -> str:
             goals.append(f"(at {name[cube]} {name[spot]})" if i == 0 else f"(on {name[cube]} {name[stack[i - 1]]})")
     return (
         "(define (problem reference) (:domain tabletop-reference)\n"
-        f"  (:objects {' '.join(name[c] for c in cubes)} - block {' '.join(name[s] for s in spots)} - place)\n"
+        f"  (:objects {' '.join(name[c] for c in cubes)} - block {' '.join(name[s] for s in spots)} - location)\n"
         f"  (:init {' '.join(sorted(facts))})\n"
         f"  (:goal (and {' '.join(sorted(goals))})))\n"
     )

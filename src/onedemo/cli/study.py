@@ -1,0 +1,133 @@
+"""``onedemo study --out DIR [--volunteers N] [--seed S] [--jobs J] [--quick]``: the paper's campaign.
+
+Runs :func:`onedemo.study.campaign.run_campaign` with a progress bar, prints the Table 4 analogue and the
+ablations, and writes ``DIR/report.json``, ``DIR/report.md``, ``DIR/volunteers.png``, ``DIR/ablations.png``
+and the volunteers' logs under ``DIR/logs``. ``--quick`` runs 3 volunteers and three of the variants.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from onedemo.errors import InputError
+from onedemo.planning.planners import PLANNERS
+from onedemo.study.campaign import QUICK_VARIANTS, VARIANTS
+from onedemo.study.volunteers import TIDY
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Declares the arguments of ``study``."""
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="report folder")
+    parser.add_argument("--volunteers", type=int, default=None, metavar="N", help="number of volunteers (8)")
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the whole campaign")
+    parser.add_argument("--jobs", type=int, default=2, metavar="J", help="worker processes (2)")
+    parser.add_argument("--quick", action="store_true", help="3 volunteers, variants " + ", ".join(QUICK_VARIANTS))
+    parser.add_argument("--planner", choices=sorted(PLANNERS), default="fast-downward", help="planner")
+    parser.add_argument(
+        "--tidy", type=float, default=TIDY, metavar="P", help=f"share of tidy arrangements, one cube per spot ({TIDY})"
+    )
+    parser.add_argument(
+        "--variants", default=None, metavar="A,B", help="variants to run: " + ", ".join(v.name for v in VARIANTS)
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Runs the campaign and prints the report."""
+    from onedemo.study.campaign import run_campaign  # MuJoCo is imported only when the study runs
+    from onedemo.study.report import write_report
+
+    n = args.volunteers or (3 if args.quick else 8)
+    if not 0.0 <= args.tidy <= 1.0:
+        raise InputError("--tidy", 0, f"expected a probability in [0, 1], found {args.tidy}")
+    if n < 2:
+        raise InputError("--volunteers", 0, f"expected at least 2 volunteers, found {n}")
+    variants: tuple[str, ...] | None = QUICK_VARIANTS if args.quick else None
+    if args.variants:
+        variants = tuple(v.strip() for v in args.variants.split(",") if v.strip())
+        unknown = sorted(set(variants) - {v.name for v in VARIANTS})
+        if unknown:
+            raise InputError("--variants", 0, f"expected variants among {[v.name for v in VARIANTS]}, found {unknown}")
+    console = Console(highlight=False, width=None if sys.stdout.isatty() else 132)
+    started = time.perf_counter()
+    with Progress(
+        TextColumn("{task.description:<22}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+        transient=False,
+    ) as progress:
+
+        def stage(name: str, total: int) -> Callable[[], None]:
+            task = progress.add_task(name, total=total)
+            return lambda: progress.advance(task)
+
+        result = run_campaign(n, args.seed, args.out / "logs", args.jobs, variants, args.planner, stage, args.tidy)
+    report = write_report(result, args.out)
+    print_report(console, report)
+    console.print(f"study done in {time.perf_counter() - started:.0f} s; report in {args.out / 'report.md'}")
+    return 0
+
+
+def print_report(console: Console, report: dict[str, Any]) -> None:
+    """The Table 4 analogue and the ablations in the terminal."""
+    o = report["overall"]
+    table = Table(title=f"Table 4 analogue ({o['problems']} problems, method: {o['method']})")
+    for column in (
+        "volunteer",
+        "style",
+        "skills",
+        "pick",
+        "place",
+        "stack",
+        "unstack",
+        "move",
+        "time",
+        "planned",
+        "valid",
+        "executed",
+    ):
+        table.add_column(column, justify="right" if column not in ("style",) else "left")
+    for d in report["domains"]:
+        k = d["kinds"]
+        table.add_row(
+            f"#{d['volunteer']}",
+            d["style"],
+            str(d["skills"]),
+            str(k["pick"]),
+            str(k["place"]),
+            str(k["stack"]),
+            str(k["unstack"]),
+            str(k["move"]),
+            d["demonstration_time"],
+            f"{d['planning_success']:.0%}",
+            f"{d['plan_valid']:.0%}",
+            f"{d['execution_success']:.0%}",
+        )
+    console.print(table)
+    console.print(
+        f"overall: planned {o['planning_success']:.1%} (paper 93.5 %), valid {o['plan_valid']:.1%}, "
+        f"executed {o['execution_success']:.1%}"
+    )
+    for d in report["domains"]:
+        for m in d["missing"]:
+            console.print(f"  #{d['volunteer']} misses: {m}")
+    ablations = Table(title="ablations on the same problems")
+    for column in ("variant", "planned", "valid", "executed"):
+        ablations.add_column(column, justify="left" if column == "variant" else "right")
+    for name, a in report["ablations"].items():
+        ablations.add_row(
+            name, f"{a['planning_success']:.1%}", f"{a['plan_valid']:.1%}", f"{a['execution_success']:.1%}"
+        )
+    console.print(ablations)
+    h = report["hysteresis"]["spurious_flips"]
+    console.print(f"spurious triplet flips: {h['with_hysteresis']} with hysteresis, {h['without_hysteresis']} without")

@@ -1,0 +1,399 @@
+"""The validation campaign of the paper's section 4, run end to end: demonstrate, learn, plan, check, execute.
+
+1. **Demonstrate.** Each simulated volunteer (:mod:`onedemo.study.volunteers`) performs their script in the
+   physics cell; the virtual teacher records a noisy 30 Hz log.
+2. **Learn.** For every *variant* — the paper's method, the paper's method with automatic segmentation at the
+   gripper events, and the ablations of the paper's Table 2 — each log becomes a domain of skills.
+3. **Plan.** Every arrangement left by a volunteer is an init and a goal: N² − N problems, each posed to every
+   domain. Planning is :func:`onedemo.planning.session.plan_task` (Fast Downward by default, each plan validated
+   by unified-planning against the emitted PDDL; a missing plan is diagnosed).
+4. **Check.** A found plan is translated into the independent reference model (:mod:`onedemo.study.reference`)
+   and validated there.
+5. **Execute.** The generated DRL program runs in the physics cell through the restricted interpreter, every
+   step's preconditions and effects checked on the live network, and the final network is judged against the
+   goal (:func:`onedemo.sim.folder.simulate_folder`, the code of ``onedemo simulate``).
+
+Planner calls are keyed by their PDDL text and executions by their program and init scene, so identical work
+(a domain repeated across volunteers, an ablation that changes no PDDL) is done once. Unique jobs run in a
+process pool of ``jobs`` workers; results are gathered in a fixed order, so a seed gives the same report.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TypeVar
+
+import numpy as np
+
+from onedemo.demo.log import DemoLog, read_log
+from onedemo.demo.segment import Segment, run_network, segments
+from onedemo.planning.folder import render_plan_folder
+from onedemo.planning.session import PlanReport, build_task, plan_task
+from onedemo.scene.predicates import PredicateSet, default_predicates
+from onedemo.skill.conditions import PAPER, Method
+from onedemo.skill.extract import extract
+from onedemo.skill.model import Skill
+from onedemo.study.arrangement import Arrangement, scene_of
+from onedemo.study.reference import check_plan, classify
+from onedemo.study.volunteers import TIDY, Action, Volunteer, make_volunteers
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One way of learning skills from the same logs."""
+
+    name: str
+    words: str
+    method: Method = PAPER
+    split: bool = False
+    hysteresis: bool = True
+
+
+VARIANTS = (
+    Variant("paper", "the paper's method: effects Π+ and Π−, preconditions Π− ∪ ε_NoI(Π=), the Fig. 5 tree"),
+    Variant("split", "the paper's method, non-atomic segments split at the gripper events", split=True),
+    Variant("effects_plus_only", "effects from Π+ only (Alexandrova et al.)", Method(effects="plus_only")),
+    Variant("pre_minus_only", "preconditions from Π− only (Liang et al.)", Method(preconditions="minus_only")),
+    Variant("pre_all", "preconditions from all of Π_k", Method(preconditions="all")),
+    Variant("frame_nearest", "frame = nearest object within 0.4 m, else the world (PR2 PbD)", Method(frame="nearest")),
+    Variant("no_hysteresis", "no hysteresis: exit thresholds equal to enter thresholds", hysteresis=False),
+)
+QUICK_VARIANTS = ("paper", "split", "frame_nearest")
+
+
+@dataclass(frozen=True)
+class Demonstration:
+    """What one volunteer did: the log, the demonstrated segments and their kinds."""
+
+    volunteer: Volunteer
+    log: str
+    duration_s: float
+    segments: int
+
+
+@dataclass
+class Outcome:
+    """One (domain, problem) pair of one variant."""
+
+    variant: str
+    volunteer: int
+    init: int
+    goal: int
+    planned: bool = False
+    valid: bool = False
+    executed: bool = False
+    steps: int = 0
+    move_steps: int = 0
+    reason: str = ""
+    missing: tuple[str, ...] = ()
+    failed_step: int | None = None
+    plan: tuple[str, ...] = ()
+
+    def to_json(self) -> dict[str, Any]:
+        """The outcome as JSON."""
+        return {
+            "variant": self.variant,
+            "volunteer": self.volunteer,
+            "init": self.init,
+            "goal": self.goal,
+            "planned": self.planned,
+            "valid": self.valid,
+            "executed": self.executed,
+            "steps": self.steps,
+            "move_steps": self.move_steps,
+            "reason": self.reason,
+            "missing": list(self.missing),
+            "failed_step": self.failed_step,
+            "plan": list(self.plan),
+        }
+
+
+@dataclass
+class CampaignResult:
+    """Everything the report needs."""
+
+    volunteers: list[Volunteer]
+    demonstrations: list[Demonstration]
+    skills: dict[tuple[str, int], list[Skill]]
+    outcomes: list[Outcome]
+    flips: dict[str, int]
+    variants: tuple[Variant, ...]
+    counts: dict[str, int] = field(default_factory=dict)
+
+
+def demonstrate(volunteer: Volunteer, folder: Path, rng: np.random.Generator) -> Demonstration:
+    """Performs a volunteer's script in the physics cell and writes their log."""
+    from onedemo.sim.cell import Cell
+    from onedemo.sim.demonstrator import VirtualTeacher
+
+    teacher = VirtualTeacher(Cell.from_scene(scene_of(volunteer.start)), rng)
+    for action in volunteer.script:
+        _perform(teacher, action)
+        teacher.idle(float(rng.uniform(0.3, 1.0)))
+    path = teacher.write(folder / f"volunteer_{volunteer.index}.jsonl")
+    log = read_log(path)
+    parts = segments(log)
+    return Demonstration(volunteer, str(path), sum(s.t_stop - s.t_start for s in parts), len(parts))
+
+
+def _perform(teacher: Any, action: Action) -> None:
+    if action.verb == "pick":
+        teacher.pick(action.obj)
+    elif action.verb == "place":
+        teacher.place(action.target)
+    else:
+        teacher.pick_and_place(action.obj, action.target)
+
+
+def predicates_of(variant: Variant) -> PredicateSet:
+    """The predicate set a variant grounds with."""
+    return default_predicates() if variant.hysteresis else default_predicates().without_hysteresis()
+
+
+def learn(
+    log: DemoLog, variant: Variant, cache: dict[tuple[str, bool, bool], list[Segment]] | None = None
+) -> list[Skill]:
+    """The skills a variant learns from one log (segments shared through ``cache`` between variants)."""
+    key = (log.source, variant.hysteresis, variant.split)
+    cache = {} if cache is None else cache
+    if key not in cache:
+        cache[key] = segments(log, predicates_of(variant), split=variant.split)
+    skills: list[Skill] = []
+    for segment in cache[key]:
+        skills.append(extract(segment, taken=[s.name for s in skills], method=variant.method))
+    return skills
+
+
+def spurious_flips(log: DemoLog, predicates: PredicateSet, window_s: float = 0.5) -> int:
+    """Triplets that appear or vanish and change back within ``window_s``: chatter, not events."""
+    last_change: dict[Any, float] = {}
+    previous: frozenset[Any] | None = None
+    flips = 0
+    for i, network in run_network(log, predicates):
+        t = log.records[i].t_s
+        if previous is not None:
+            for triplet in network.facts ^ previous:
+                if triplet in last_change and t - last_change[triplet] <= window_s:
+                    flips += 1
+                last_change[triplet] = t
+        previous = network.facts
+    return flips
+
+
+_WORK: list[Any] = []
+"""The items of the running pool map; forked workers inherit them and receive only indices (the items hold
+read-only mappings, which do not pickle)."""
+
+
+def _call(args: tuple[Callable[[Any], Any], int]) -> Any:
+    fn, index = args
+    return fn(_WORK[index])
+
+
+def _pool_map(fn: Callable[[T], R], items: Sequence[T], jobs: int, tick: Callable[[], None]) -> list[R]:
+    """``map`` over a pool of ``jobs`` forked workers (in-process for one), results in input order."""
+    if jobs <= 1 or len(items) <= 1:
+        out = []
+        for item in items:
+            out.append(fn(item))
+            tick()
+        return out
+    import multiprocessing
+
+    _WORK[:] = list(items)
+    try:
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork")) as pool:
+            results = []
+            for result in pool.map(_call, [(fn, i) for i in range(len(items))], chunksize=2):
+                results.append(result)
+                tick()
+            return results
+    finally:
+        _WORK.clear()
+
+
+def _demonstrate_job(args: tuple[Volunteer, Path, int]) -> Demonstration:
+    person, folder, seed = args
+    return demonstrate(person, folder, np.random.default_rng([seed, person.index]))
+
+
+def _plan_job(args: tuple[Any, str]) -> tuple[Any, Any, Any]:
+    task, planner = args
+    return plan_task(task, planner)
+
+
+def _reference_job(args: tuple[tuple[tuple[Skill, tuple[str, ...]], ...], Arrangement, Arrangement]) -> Any:
+    steps, init, goal = args
+    return check_plan(steps, init, goal)
+
+
+def _execute_job(args: tuple[dict[str, str], tuple[Skill, ...]]) -> tuple[bool, str, int | None]:
+    from onedemo.sim.folder import simulate_folder
+
+    files, skills = args
+    with tempfile.TemporaryDirectory(prefix="onedemo-study-") as tmp:
+        for name, text in files.items():
+            (Path(tmp) / name).write_text(text, encoding="utf-8")
+        result = simulate_folder(tmp, skills, images=False)
+    if result.reached:
+        return True, "", None
+    if not result.execution.ok:
+        return False, result.execution.reason, result.execution.failed_step
+    return False, "the program ran but the goal does not hold: " + " ".join(result.unmet), None
+
+
+def run_campaign(
+    n: int,
+    seed: int,
+    folder: Path,
+    jobs: int = 1,
+    variants: Iterable[str] | None = None,
+    planner: str = "fast-downward",
+    progress: Callable[[str, int], Callable[[], None]] | None = None,
+    tidy: float = TIDY,
+) -> CampaignResult:
+    """Runs the whole campaign.
+
+    Args:
+        n: Number of volunteers (N² − N problems).
+        seed: Seed of everything random (volunteers, arrangements, human variation, camera noise).
+        folder: Where logs go.
+        jobs: Worker processes for planning, checking and execution.
+        variants: Names of the variants to run (all when ``None``).
+        planner: The planner's registry name.
+        progress: ``progress(stage, total)`` returns a callable ticked once per finished job.
+        tidy: Probability that a volunteer leaves one cube on each spot.
+
+    Returns:
+        The result.
+    """
+    rng = np.random.default_rng(seed)
+    chosen = tuple(v for v in VARIANTS if variants is None or v.name in set(variants))
+    tick_factory = progress or (lambda stage, total: lambda: None)
+    volunteers = make_volunteers(n, rng, tidy)
+    folder.mkdir(parents=True, exist_ok=True)
+    demonstrations = _pool_map(
+        _demonstrate_job,
+        [(person, folder, seed) for person in volunteers],
+        jobs,
+        tick_factory("demonstrating", len(volunteers)),
+    )
+    logs = [read_log(d.log) for d in demonstrations]
+    flips = {
+        "with_hysteresis": sum(spurious_flips(log, default_predicates()) for log in logs),
+        "without_hysteresis": sum(spurious_flips(log, default_predicates().without_hysteresis()) for log in logs),
+    }
+    cache: dict[tuple[str, bool, bool], list[Segment]] = {}
+    skills = {
+        (v.name, d.volunteer.index): learn(log, v, cache)
+        for v in chosen
+        for d, log in zip(demonstrations, logs, strict=True)
+    }
+    arrangements = [v.left for v in volunteers]
+    scenes = [scene_of(a, source=f"arrangement_{i + 1}") for i, a in enumerate(arrangements)]
+    problems = [(i, j) for i in range(n) for j in range(n) if i != j]
+
+    # plan: one job per distinct (domain, problem) text
+    pairs: list[tuple[Variant, int, int, int]] = [
+        (v, d.volunteer.index, i, j) for v in chosen for d in demonstrations for i, j in problems
+    ]
+    tasks: dict[tuple[str, str], Any] = {}
+    task_of: list[tuple[str, str]] = []
+    assemblies: list[Any] = []
+    inits: list[Any] = []
+    for variant, volunteer, i, j in pairs:
+        task, assembly, init_network = build_task(
+            skills[(variant.name, volunteer)], scenes[i], scenes[j], predicates=default_predicates()
+        )
+        key = (task.domain_pddl, task.problem_pddl)
+        tasks.setdefault(key, task)
+        task_of.append(key)
+        assemblies.append(assembly)
+        inits.append(init_network)
+    keys = sorted(tasks)
+    planned = dict(
+        zip(
+            keys,
+            _pool_map(_plan_job, [(tasks[k], planner) for k in keys], jobs, tick_factory("planning", len(keys))),
+            strict=True,
+        )
+    )
+    outcomes: list[Outcome] = []
+    reports: list[PlanReport | None] = []
+    for (variant, volunteer, i, j), key, assembly, init_network in zip(pairs, task_of, assemblies, inits, strict=True):
+        result, validation, diagnosis = planned[key]
+        report = PlanReport(tasks[key], assembly, init_network, result, validation, diagnosis)
+        outcome = Outcome(variant.name, volunteer, i + 1, j + 1)
+        if report.is_solved:
+            by_name = {s.name: s for s in assembly.skills}
+            outcome.planned = True
+            outcome.steps = len(result.steps)
+            outcome.plan = tuple(s.pddl() for s in result.steps)
+            outcome.move_steps = sum(classify(by_name[s.skill]).kind == "move" for s in result.steps)
+            reports.append(report)
+        else:
+            outcome.reason = report.reason
+            outcome.missing = tuple(m.words + " — " + m.demonstrate for m in (diagnosis.missing if diagnosis else ()))
+            reports.append(None)
+        outcomes.append(outcome)
+
+    # check in the reference model and execute in physics: one job per distinct plan / program
+    checks: dict[Any, Any] = {}
+    runs: dict[Any, Any] = {}
+    check_of: list[Any] = []
+    run_of: list[Any] = []
+    for (_, _, i, j), outcome, found in zip(pairs, outcomes, reports, strict=True):
+        if found is None:
+            check_of.append(None)
+            run_of.append(None)
+            continue
+        report = found
+        by_name = {s.name: s for s in report.assembly.skills}
+        steps = tuple((by_name[s.skill], s.original_args) for s in report.result.steps)
+        ckey = (tuple(outcome.plan), tuple(classify(s).actions for s, _ in steps), i, j)
+        checks.setdefault(ckey, (steps, arrangements[i], arrangements[j]))
+        check_of.append(ckey)
+        files = render_plan_folder(report, scenes[i], scenes[j])
+        used = tuple(sorted({by_name[s.skill] for s in report.result.steps}, key=lambda s: s.name))
+        rkey = (files["program.drl"], files["plan.json"], files["init.json"], files.get("goal.json", ""))
+        runs.setdefault(rkey, (files, used))
+        run_of.append(rkey)
+    check_keys = sorted(checks, key=repr)
+    checked = dict(
+        zip(
+            check_keys,
+            _pool_map(
+                _reference_job, [checks[k] for k in check_keys], jobs, tick_factory("checking plans", len(check_keys))
+            ),
+            strict=True,
+        )
+    )
+    run_keys = sorted(runs)
+    ran = dict(
+        zip(
+            run_keys,
+            _pool_map(
+                _execute_job, [runs[k] for k in run_keys], jobs, tick_factory("executing in physics", len(run_keys))
+            ),
+            strict=True,
+        )
+    )
+    for outcome, ckey, rkey in zip(outcomes, check_of, run_of, strict=True):
+        if ckey is None:
+            continue
+        check = checked[ckey]
+        outcome.valid = check.valid
+        reached, reason, failed_step = ran[rkey]
+        outcome.executed = reached
+        outcome.failed_step = failed_step
+        reasons = [r for r in (("" if check.valid else check.reason), reason) if r]
+        outcome.reason = "; ".join(reasons)
+    counts = {"planner_calls": len(keys), "reference_checks": len(check_keys), "executions": len(run_keys)}
+    return CampaignResult(volunteers, demonstrations, skills, outcomes, flips, chosen, counts)

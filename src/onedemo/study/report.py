@@ -1,0 +1,252 @@
+"""The campaign's report: a Table 4 analogue, the ablations, every failure explained, and plots.
+
+Rates are fractions in [0, 1] of all problems posed to a domain (``plan_valid`` and ``execution_success`` as
+fractions of all problems too, not of the solved ones). The headline ("overall") is the paper's method; the
+other variants are the ablations. A failure is explained by the domain (volunteer), the problem (init and
+goal arrangement), and the reason: the missing-skill diagnosis when no plan was found, the reference model's
+objection when the plan is invalid, or the step and fact at which execution failed.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+from onedemo.jsonfile import dumps, write_atomic
+from onedemo.study.campaign import CampaignResult, Outcome
+from onedemo.study.reference import KINDS, classify
+
+MEASURES = ("planning_success", "plan_valid", "execution_success")
+HEADLINE = "paper"
+
+
+def rates(outcomes: Sequence[Outcome]) -> dict[str, Any]:
+    """Counts and rates of a set of outcomes."""
+    n = len(outcomes)
+    return {
+        "problems": n,
+        "planning_success": sum(o.planned for o in outcomes) / n if n else 0.0,
+        "plan_valid": sum(o.valid for o in outcomes) / n if n else 0.0,
+        "execution_success": sum(o.executed for o in outcomes) / n if n else 0.0,
+    }
+
+
+def mmss(seconds: float) -> str:
+    """``m:ss``."""
+    total = round(seconds)
+    return f"{total // 60}:{total % 60:02d}"
+
+
+def build_report(result: CampaignResult) -> dict[str, Any]:
+    """The report as JSON."""
+    by_variant: dict[str, list[Outcome]] = {}
+    for outcome in result.outcomes:
+        by_variant.setdefault(outcome.variant, []).append(outcome)
+    headline = HEADLINE if HEADLINE in by_variant else result.variants[0].name
+    main = by_variant[headline]
+    domains = []
+    for demo in result.demonstrations:
+        index = demo.volunteer.index
+        mine = [o for o in main if o.volunteer == index]
+        skills = result.skills[(headline, index)]
+        kinds = Counter(classify(s).kind for s in skills)
+        missing = sorted({m for o in mine for m in o.missing})
+        domains.append(
+            {
+                "volunteer": index,
+                "style": demo.volunteer.style,
+                "skills": len(skills),
+                "kinds": {k: kinds.get(k, 0) for k in KINDS},
+                "demonstration_time_s": round(demo.duration_s, 1),
+                "demonstration_time": mmss(demo.duration_s),
+                **{k: v for k, v in rates(mine).items() if k != "problems"},
+                "problems": len(mine),
+                "missing": missing,
+            }
+        )
+    ablations = {}
+    for variant in result.variants:
+        outcomes = by_variant.get(variant.name, [])
+        ablations[variant.name] = {"words": variant.words, **rates(outcomes)}
+    non_atomic = _non_atomic(by_variant)
+    failures = [
+        {
+            "volunteer": o.volunteer,
+            "init": o.init,
+            "goal": o.goal,
+            "stage": _stage(o),
+            "reason": o.reason,
+            "failed_step": o.failed_step,
+            "plan": list(o.plan),
+        }
+        for o in main
+        if not o.executed
+    ]
+    return {
+        "format": "onedemo-study",
+        "version": 1,
+        "overall": {"method": headline, **rates(main)},
+        "domains": domains,
+        "ablations": ablations,
+        "hysteresis": {"spurious_flips": dict(result.flips), "window_s": 0.5},
+        "non_atomic": non_atomic,
+        "arrangements": [{"index": v.index, "arrangement": v.left.describe()} for v in result.volunteers],
+        "failures": failures,
+        "work": dict(result.counts),
+    }
+
+
+def _stage(outcome: Outcome) -> str:
+    if not outcome.planned:
+        return "no plan"
+    if not outcome.valid:
+        return "invalid plan"
+    return "execution"
+
+
+def _non_atomic(by_variant: dict[str, list[Outcome]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for name in ("paper", "split"):
+        outcomes = [o for o in by_variant.get(name, []) if o.planned]
+        with_moves = [o for o in outcomes if o.move_steps]
+        out[name] = {
+            "plans": len(outcomes),
+            "plans_with_non_atomic_steps": len(with_moves),
+            "executed": sum(o.executed for o in with_moves),
+            "execution_success": sum(o.executed for o in with_moves) / len(with_moves) if with_moves else None,
+        }
+    return out
+
+
+def format_markdown(report: dict[str, Any]) -> str:
+    """``report.md``."""
+    o = report["overall"]
+    lines = [
+        "# onedemo study: the paper's validation campaign (section 4, Table 4)",
+        "",
+        f"{len(report['domains'])} simulated volunteers, {o['problems']} problems (every domain against every "
+        f"init/goal pair of arrangements). Method: {o['method']}.",
+        "",
+        f"- planning success: **{o['planning_success']:.1%}** (the paper: 93.5 %)",
+        f"- plan valid in the independent reference model: **{o['plan_valid']:.1%}**",
+        f"- execution success in the physics cell: **{o['execution_success']:.1%}**",
+        "",
+        "## Table 4 analogue",
+        "",
+        "| volunteer | style | skills | pick | place | stack | unstack | move | other | time | planned | valid "
+        "| executed |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for d in report["domains"]:
+        k = d["kinds"]
+        lines.append(
+            f"| #{d['volunteer']} | {d['style']} | {d['skills']} | {k['pick']} | {k['place']} | {k['stack']} | "
+            f"{k['unstack']} | {k['move']} | {k['other']} | {d['demonstration_time']} | {d['planning_success']:.0%} | "
+            f"{d['plan_valid']:.0%} | {d['execution_success']:.0%} |"
+        )
+    lines += ["", "Missing skills (diagnosis of the problems without a plan):", ""]
+    for d in report["domains"]:
+        for m in d["missing"]:
+            lines.append(f"- #{d['volunteer']}: {m}")
+    if not any(d["missing"] for d in report["domains"]):
+        lines.append("- none")
+    lines += [
+        "",
+        "## Ablations (the paper's Table 2, measured on the same problems)",
+        "",
+        "| variant | what | planned | valid | executed |",
+        "|---|---|---|---|---|",
+    ]
+    for name, a in report["ablations"].items():
+        lines.append(
+            f"| {name} | {a['words']} | {a['planning_success']:.1%} | {a['plan_valid']:.1%} | "
+            f"{a['execution_success']:.1%} |"
+        )
+    h = report["hysteresis"]["spurious_flips"]
+    lines += [
+        "",
+        f"Spurious triplet flips (a triplet that changes and changes back within {report['hysteresis']['window_s']} s) "
+        f"over all demonstration logs under the default perception noise: **{h['with_hysteresis']}** with "
+        f"hysteresis, **{h['without_hysteresis']}** without.",
+        "",
+        "## Non-atomic demonstrations",
+        "",
+    ]
+    for name, n in report["non_atomic"].items():
+        rate = "n/a" if n["execution_success"] is None else f"{n['execution_success']:.1%}"
+        lines.append(
+            f"- {name}: {n['plans_with_non_atomic_steps']} of {n['plans']} plans use a non-atomic skill; "
+            f"{n['executed']} of them execute ({rate})."
+        )
+    lines += [
+        "",
+        "A skill demonstrated as a whole pick-and-place holds no object at its start or end, so the decision tree "
+        "of Fig. 5 gives it the world frame: it replays the demonstrated motion where it was taught. The split "
+        "variant cuts such segments at the gripper's closing and opening, so each part gets its own frame.",
+        "",
+        "## Arrangements",
+        "",
+    ]
+    lines += [f"- {a['index']}: {a['arrangement']}" for a in report["arrangements"]]
+    lines += ["", f"## Every failure of the {o['method']} method ({len(report['failures'])})", ""]
+    if report["failures"]:
+        lines += ["| domain | init | goal | stage | why |", "|---|---|---|---|---|"]
+        for f in report["failures"]:
+            lines.append(f"| #{f['volunteer']} | {f['init']} | {f['goal']} | {f['stage']} | {f['reason']} |")
+    else:
+        lines.append("none")
+    lines += ["", "![per volunteer](volunteers.png)", "", "![ablations](ablations.png)", ""]
+    return "\n".join(lines)
+
+
+def plot(report: dict[str, Any], folder: Path) -> list[Path]:
+    """Bar charts: per volunteer for the three measures, and the ablations."""
+    labels = {"planning_success": "planned", "plan_valid": "valid", "execution_success": "executed"}
+    written = []
+    fig, ax = plt.subplots(figsize=(9, 4))
+    domains = report["domains"]
+    width = 0.27
+    for k, measure in enumerate(MEASURES):
+        xs = [i + (k - 1) * width for i in range(len(domains))]
+        ax.bar(xs, [100 * d[measure] for d in domains], width, label=labels[measure])
+    ax.set_xticks(range(len(domains)), [f"#{d['volunteer']}\n{d['style']}" for d in domains], fontsize=8)
+    ax.set_ylabel("% of problems")
+    ax.set_ylim(0, 105)
+    ax.set_title(f"Success per volunteer ({report['overall']['method']} method)")
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    written.append(folder / "volunteers.png")
+    fig.savefig(written[-1], dpi=110)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(10, 4))
+    names = list(report["ablations"])
+    for k, measure in enumerate(MEASURES):
+        xs = [i + (k - 1) * width for i in range(len(names))]
+        ax.bar(xs, [100 * report["ablations"][n][measure] for n in names], width, label=labels[measure])
+    ax.set_xticks(range(len(names)), [n.replace("_", "\n") for n in names], fontsize=8)
+    ax.set_ylabel("% of problems")
+    ax.set_ylim(0, 105)
+    ax.set_title("Ablations on the same problems")
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    written.append(folder / "ablations.png")
+    fig.savefig(written[-1], dpi=110)
+    plt.close(fig)
+    return written
+
+
+def write_report(result: CampaignResult, folder: Path) -> dict[str, Any]:
+    """Writes ``report.json``, ``report.md`` and the plots; returns the report."""
+    report = build_report(result)
+    folder.mkdir(parents=True, exist_ok=True)
+    write_atomic(folder / "report.json", dumps(report))
+    write_atomic(folder / "report.md", format_markdown(report))
+    plot(report, folder)
+    return report

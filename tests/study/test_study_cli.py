@@ -1,0 +1,49 @@
+import json
+from pathlib import Path
+
+import pytest
+
+from onedemo.cli import main
+
+
+@pytest.mark.slow
+def test_a_quick_study_writes_a_consistent_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "study"
+    code = main(
+        [
+            "study",
+            "--out",
+            str(out),
+            "--volunteers",
+            "3",
+            "--variants",
+            "paper,split",
+            "--jobs",
+            "1",
+            "--planner",
+            "pyperplan",
+        ]
+    )
+    assert code == 0
+    report = json.loads((out / "report.json").read_text())
+    overall = report["overall"]
+    assert overall["problems"] == 3 * (3 * 3 - 3)
+    for key in ("planning_success", "plan_valid", "execution_success"):
+        assert 0.0 <= overall[key] <= 1.0
+    assert overall["execution_success"] <= overall["plan_valid"] <= overall["planning_success"]
+    assert [d["volunteer"] for d in report["domains"]] == [1, 2, 3]
+    assert set(report["ablations"]) == {"paper", "split"}
+    assert len(report["failures"]) == round(overall["problems"] * (1 - overall["execution_success"]))
+    for failure in report["failures"]:
+        assert failure["reason"], failure  # every counted failure is explained
+    # the non-atomic volunteer's world-frame skills, and the split that gives each part its frame
+    assert report["non_atomic"]["split"]["plans_with_non_atomic_steps"] == 0
+    assert (out / "report.md").read_text().startswith("# onedemo study")
+    assert (out / "volunteers.png").read_bytes().startswith(b"\x89PNG")
+    assert (out / "ablations.png").read_bytes().startswith(b"\x89PNG")
+    assert "Table 4 analogue" in capsys.readouterr().out
+
+
+def test_a_study_with_an_unknown_variant_is_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["study", "--out", str(tmp_path), "--variants", "paper,magic"]) == 2
+    assert "expected variants among" in capsys.readouterr().err
