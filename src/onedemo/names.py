@@ -91,6 +91,31 @@ def type_name(cls: str) -> str:
     return pddl_name(cls)
 
 
+CODE_RESERVED = frozenset(
+    {
+        "gripper_close",
+        "gripper_open",
+        "movel",
+        "movej",
+        "posx",
+        "posj",
+        "set_user_cart_coord",
+        "set_digital_output",
+        "set_digital_out",
+        "wait",
+        "sleep",
+        "onedemo_program",
+        "pose_trans",
+        "movep",
+        "def",
+        "end",
+        "DR_WORLD",
+        "DR_BASE",
+    }
+)
+"""Names of DRL and URScript built-ins and of onedemo's own helpers: a skill function must not take them."""
+
+
 def code_identifier(text: str) -> str:
     """A Python identifier made of ``[a-z0-9_]`` from any text (not reversible, never a keyword)."""
     ident = re.sub(r"[^a-z0-9_]", "_", text.lower()).strip("_") or "x"

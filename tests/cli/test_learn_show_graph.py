@@ -95,3 +95,11 @@ def test_graph_refuses_an_unknown_image_format(
 def test_python_dash_m_runs_the_command_line(tmp_path: Path) -> None:
     done = subprocess.run([sys.executable, "-m", "onedemo", "--version"], capture_output=True, text=True, check=False)
     assert done.returncode == 0 and done.stdout.startswith("onedemo ")
+
+
+def test_a_chosen_name_never_shadows_a_robot_built_in(paper_log: Path, tmp_path: Path) -> None:
+    library = tmp_path / "lib"
+    assert main(["learn", str(paper_log), "--library", str(library), "--name", "gripper_close", "--name", "movel"]) == 0
+    names = sorted(p.stem for p in (library / "skills").glob("*.json"))
+    assert "gripper_close" not in names and "movel" not in names
+    assert "gripper_close_2" in names and any(n.startswith("movel") for n in names)

@@ -15,6 +15,7 @@ from collections.abc import Collection
 from pathlib import Path
 
 from onedemo.demo.segment import Segment
+from onedemo.names import CODE_RESERVED
 from onedemo.scene.model import OBJECT
 from onedemo.scene.network import Triplet
 from onedemo.skill.conditions import PAPER, Method, conditions
@@ -64,7 +65,7 @@ def extract(segment: Segment, taken: Collection[str] = (), name: str | None = No
         and n in after.poses
         and (before.poses[n].distance_to(after.poses[n]) > MOVED_M or n == focus)
     )
-    chosen = unique_name(name or skill_name(lifted.parameters, lifted.effects), taken)
+    chosen = unique_name(name or skill_name(lifted.parameters, lifted.effects), {*taken, *CODE_RESERVED})
     return Skill(
         name=chosen,
         parameters=lifted.parameters,
