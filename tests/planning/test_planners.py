@@ -41,8 +41,8 @@ PROBLEM = Problem(
 )
 
 
-def test_the_registry_offers_fast_downward_and_pyperplan() -> None:
-    assert sorted(PLANNERS) == ["fast-downward", "pyperplan"]
+def test_the_registry_offers_fast_downward_its_driver_and_pyperplan() -> None:
+    assert sorted(PLANNERS) == ["fast-downward", "fast-downward-driver", "pyperplan"]
 
 
 @pytest.mark.parametrize("planner", sorted(PLANNERS))

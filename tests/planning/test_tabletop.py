@@ -52,7 +52,7 @@ def test_the_eight_arrangements_are_distinct_states(campaign: tuple[Domain, list
     assert len({n.facts for n in networks}) == 8
 
 
-@pytest.mark.parametrize("planner", ["fast-downward", "pyperplan"])
+@pytest.mark.parametrize("planner", ["fast-downward", "fast-downward-driver", "pyperplan"])
 def test_every_ordered_pair_of_arrangements_has_a_valid_plan(
     campaign: tuple[Domain, list[SemanticNetwork]], planner: str, tmp_path: Path
 ) -> None:

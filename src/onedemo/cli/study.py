@@ -20,8 +20,7 @@ from rich.table import Table
 
 from onedemo.errors import InputError
 from onedemo.planning.planners import PLANNERS
-from onedemo.study.campaign import QUICK_VARIANTS, VARIANTS
-from onedemo.study.volunteers import TIDY
+from onedemo.study.campaign import QUICK_VARIANTS, STUDY_PLANNER, VARIANTS
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -31,10 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the whole campaign")
     parser.add_argument("--jobs", type=int, default=2, metavar="J", help="worker processes (2)")
     parser.add_argument("--quick", action="store_true", help="3 volunteers, variants " + ", ".join(QUICK_VARIANTS))
-    parser.add_argument("--planner", choices=sorted(PLANNERS), default="fast-downward", help="planner")
-    parser.add_argument(
-        "--tidy", type=float, default=TIDY, metavar="P", help=f"share of tidy arrangements, one cube per spot ({TIDY})"
-    )
+    parser.add_argument("--planner", choices=sorted(PLANNERS), default=STUDY_PLANNER, help=f"planner ({STUDY_PLANNER})")
     parser.add_argument(
         "--variants", default=None, metavar="A,B", help="variants to run: " + ", ".join(v.name for v in VARIANTS)
     )
@@ -46,8 +42,6 @@ def run(args: argparse.Namespace) -> int:
     from onedemo.study.report import write_report
 
     n = args.volunteers or (3 if args.quick else 8)
-    if not 0.0 <= args.tidy <= 1.0:
-        raise InputError("--tidy", 0, f"expected a probability in [0, 1], found {args.tidy}")
     if n < 2:
         raise InputError("--volunteers", 0, f"expected at least 2 volunteers, found {n}")
     variants: tuple[str, ...] | None = QUICK_VARIANTS if args.quick else None
@@ -71,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
             task = progress.add_task(name, total=total)
             return lambda: progress.advance(task)
 
-        result = run_campaign(n, args.seed, args.out / "logs", args.jobs, variants, args.planner, stage, args.tidy)
+        result = run_campaign(n, args.seed, args.out / "logs", args.jobs, variants, args.planner, stage)
     report = write_report(result, args.out)
     print_report(console, report)
     console.print(f"study done in {time.perf_counter() - started:.0f} s; report in {args.out / 'report.md'}")

@@ -7,7 +7,14 @@ the skill's record lists as moved is put where the record says it ends up relati
 reference frame, ``object2world = frame2world · object2frame``, with ``frame2world`` the bound frame
 object's current pose (the world for a world-frame skill); the gripper goes to the last waypoint,
 ``gripper2world = frame2world · gripper2frame``. This is the paper's reuse of one demonstration: the
-motion is replayed relative to the frame wherever the frame now is. Backends (:mod:`onedemo.codegen.drl`
+motion is replayed relative to the frame wherever the frame now is.
+
+Between two skills the robot must get from where the last one left it to where the next one begins, and a
+straight line at the height of a demonstrated approach can sweep a held cube through a tower standing in
+between. With a transit height (``transit_z_m``: the table plus every object's height stacked, plus a
+margin, so nothing in the cell can be taller) each call is preceded by two world-frame moves: straight up
+to that height, then across to above the next skill's first waypoint, from where the skill descends.
+Backends (:mod:`onedemo.codegen.drl`
 functions through :func:`format_drl_program`, :mod:`onedemo.codegen.urscript`) write each needed skill
 function once, then the calls in plan order.
 """
@@ -38,6 +45,7 @@ class Call:
     step: Step
     skill: Skill
     poses: tuple[tuple[str, Pose], ...]
+    transit: tuple[Pose, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -49,13 +57,16 @@ class Program:
     final_poses: Mapping[str, Pose]
 
 
-def program_from_plan(steps: Sequence[Step], skills: Sequence[Skill], poses: Mapping[str, Pose]) -> Program:
+def program_from_plan(
+    steps: Sequence[Step], skills: Sequence[Skill], poses: Mapping[str, Pose], transit_z_m: float | None = None
+) -> Program:
     """Builds the program of a plan.
 
     Args:
         steps: The plan over PDDL names.
         skills: The skills of the domain (every step's skill among them).
         poses: Original node name → world pose in the init scene.
+        transit_z_m: Height of the TCP for moves between skills, or ``None`` for none.
 
     Returns:
         The program.
@@ -69,10 +80,29 @@ def program_from_plan(steps: Sequence[Step], skills: Sequence[Skill], poses: Map
     for step in steps:
         skill = by_name[step.skill]
         binding = {p.var: original_name(a) for p, a in zip(skill.parameters, step.args, strict=True)}
-        calls.append(Call(step, skill, tuple((p.var, current[binding[p.var]]) for p in skill.parameters)))
+        transit = _transit(skill, binding, current, transit_z_m) if transit_z_m is not None else ()
+        calls.append(Call(step, skill, tuple((p.var, current[binding[p.var]]) for p in skill.parameters), transit))
         current = predict(skill, binding, current)
     needed = tuple(sorted({c.skill.name: c.skill for c in calls}.values(), key=lambda s: s.name))
     return Program(tuple(calls), needed, MappingProxyType(current))
+
+
+def transit_height(heights_m: Sequence[float], table_z: float, margin_m: float = 0.02) -> float:
+    """A TCP height above anything the cell can hold: every object stacked on the table, plus a margin."""
+    return table_z + sum(heights_m) + margin_m
+
+
+def _transit(skill: Skill, binding: Mapping[str, str], poses: Mapping[str, Pose], z: float) -> tuple[Pose, ...]:
+    """Up from the gripper's current pose to ``z``, then across to above the skill's first waypoint."""
+    grippers = [binding[p.var] for p in skill.parameters if p.cls == GRIPPER]
+    if not grippers or grippers[0] not in poses or not skill.waypoints:
+        return ()
+    here = poses[grippers[0]]
+    frame2world = poses[binding[skill.frame.var]] if skill.frame.var is not None else Pose.identity()
+    there = frame2world @ skill.waypoints[0].gripper2frame
+    up = Pose((here.position[0], here.position[1], max(z, here.position[2])), here.quaternion)
+    across = Pose((there.position[0], there.position[1], max(z, there.position[2])), there.quaternion)
+    return tuple(p for p in (up, across) if p.distance_to(here) > 1e-4 or p.angle_to(here) > 1e-4)
 
 
 def predict(skill: Skill, binding: Mapping[str, str], poses: Mapping[str, Pose]) -> dict[str, Pose]:
@@ -99,7 +129,8 @@ def format_drl_program(program: Program, io: GripperIO = DEFAULT_IO) -> str:
     calls = []
     for i, call in enumerate(program.calls, start=1):
         args = ", ".join(_posx(pose) for _, pose in call.poses)
-        calls.append(f"# {step_comment(i, call.step)}\n{call.skill.name}({args})\n")
+        moves = "".join(f"movel({_posx(pose)}, ref=DR_WORLD)\n" for pose in call.transit)
+        calls.append(f"# {step_comment(i, call.step)}\n{moves}{call.skill.name}({args})\n")
     parts.append("".join(calls) if calls else "# the goal holds already: nothing to do\n")
     return "\n\n".join(part.rstrip("\n") + "\n" for part in parts)
 

@@ -93,6 +93,7 @@ def format_urscript_program(program: Program, io: GripperIO = DEFAULT_IO) -> str
         body += urscript_function(skill)
     for i, call in enumerate(program.calls, start=1):
         body.append(f"# {step_comment(i, call.step)}")
+        body += [f"movel({ur_pose(pose)})" for pose in call.transit]
         body.append(f"{ur_identifier(call.skill.name)}({', '.join(ur_pose(pose) for _, pose in call.poses)})")
     if not program.calls:
         body.append("# the goal holds already: nothing to do")

@@ -7,8 +7,14 @@ no sequence of taught skills at all. For each such literal the diagnosis walks b
 (the grounded actions that would make it true, or false) to the literals that *no* grounded action makes
 true (or false) — the missing skill — and groups them by predicate and polarity. Each group is explained
 in words from the predicate's vocabulary (what no skill does, and which demonstration would supply it)
-and in PDDL. When every goal literal is reachable on its own the failure is an interaction of the goals
-(delete effects), and the diagnosis says so instead of guessing.
+and in PDDL.
+
+The walk can end without such a literal: the achievers may form a cycle (placing a cube needs holding it,
+holding it needs it on a spot, and a cube that starts on another cube is on none), or every goal literal is
+reachable on its own and the goals interact. Then the diagnosis looks at the objects the goal is about and
+reports the relations they start in that no grounded action ever makes false — "the red cube starts on the
+green one and no taught skill takes a cube off another one" is the missing skill of a domain without
+unstacking. Only when there is none either does it say that the goals interact.
 """
 
 from __future__ import annotations
@@ -149,7 +155,24 @@ def diagnose(domain: Domain, problem: Problem, actions: Sequence[GroundAction] |
         for action in achievers:
             stack += [p for p in action.pre_pos if not reached(p)]
             stack += [Fact(n.label, n.args, True) for n in action.pre_neg if not reached(Fact(n.label, n.args, True))]
+    if not leaves:
+        leaves = _stuck(problem, actions, unreachable or problem.goal)
     return Diagnosis(unreachable, _group(leaves, problem))
+
+
+def _stuck(problem: Problem, actions: Sequence[GroundAction], goals: Iterable[Fact]) -> set[Fact]:
+    """The binary relations of the goal's objects that hold initially and that no grounded action deletes."""
+    initial = frozenset(problem.init)
+    wanted = {g.atom for g in problem.goal if not g.negated}
+    objects = {a for g in goals if (g.atom in initial) == g.negated for a in g.args}  # goals not yet true
+    deletable: set[Fact] = set()
+    for action in actions:
+        deletable |= action.delete
+    return {
+        Fact(f.label, f.args, True)
+        for f in initial
+        if len(f.args) == 2 and objects.intersection(f.args) and f not in deletable and f not in wanted
+    }
 
 
 def _group(leaves: set[Fact], problem: Problem) -> tuple[Missing, ...]:

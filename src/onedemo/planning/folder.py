@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from onedemo.codegen.program import format_drl_program, program_from_plan
+from onedemo.codegen.program import format_drl_program, program_from_plan, transit_height
 from onedemo.codegen.urscript import format_urscript_program
 from onedemo.errors import InputError
 from onedemo.jsonfile import dumps, write_atomic
@@ -21,6 +21,7 @@ from onedemo.names import original_name
 from onedemo.planning.session import PlanReport
 from onedemo.planning.task import Step
 from onedemo.scene.files import Scene, format_scene
+from onedemo.scene.model import OBJECT
 from onedemo.scene.predicates import default_predicates
 from onedemo.skill.model import Skill
 
@@ -42,7 +43,9 @@ def render_plan_folder(report: PlanReport, init: Scene, goal: Scene | None) -> d
         files["diagnosis.txt"] = "\n".join(lines) + "\n"
         return files
     steps = report.result.steps
-    program = program_from_plan(steps, report.assembly.skills, report.init.poses)
+    heights = [node.size_m[2] for node in report.init.nodes.values() if node.kind == OBJECT]
+    transit = transit_height(heights, report.init.table_z)
+    program = program_from_plan(steps, report.assembly.skills, report.init.poses, transit)
     files["plan.txt"] = "".join(step.pddl() + "\n" for step in steps)
     files["plan.json"] = dumps(plan_json(report))
     files["program.drl"] = format_drl_program(program)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from onedemo.planning.task import Step
+from onedemo.planning.up_io import read_up_problem
 
 
 @dataclass(frozen=True)
@@ -37,13 +38,12 @@ def validate_plan(domain_pddl: str, problem_pddl: str, steps: Sequence[Step]) ->
     """
     from unified_planning.engines import ValidationResultStatus
     from unified_planning.exceptions import UPException
-    from unified_planning.io import PDDLReader
     from unified_planning.plans import ActionInstance, SequentialPlan
     from unified_planning.shortcuts import PlanValidator, get_environment
 
     get_environment().credits_stream = None
     try:
-        problem: Any = PDDLReader().parse_problem_string(domain_pddl, problem_pddl)
+        problem: Any = read_up_problem(domain_pddl, problem_pddl)
     except (UPException, SyntaxError, ValueError) as err:
         return ValidationReport(False, f"unified-planning could not read the task: {err}")
     instances = []

@@ -39,7 +39,7 @@ from onedemo.skill.extract import extract
 from onedemo.skill.model import Skill
 from onedemo.study.arrangement import Arrangement, scene_of
 from onedemo.study.reference import check_plan, classify
-from onedemo.study.volunteers import TIDY, Action, Volunteer, make_volunteers
+from onedemo.study.volunteers import Action, Volunteer, make_volunteers
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -66,6 +66,9 @@ VARIANTS = (
     Variant("no_hysteresis", "no hysteresis: exit thresholds equal to enter thresholds", hysteresis=False),
 )
 QUICK_VARIANTS = ("paper", "split", "frame_nearest")
+STUDY_PLANNER = "fast-downward-driver"
+"""Fast Downward by its own driver: the campaign's 1000+ small tasks would spend most of their time in
+unified-planning's PDDL reader otherwise (every found plan is still validated by unified-planning)."""
 
 
 @dataclass(frozen=True)
@@ -255,9 +258,8 @@ def run_campaign(
     folder: Path,
     jobs: int = 1,
     variants: Iterable[str] | None = None,
-    planner: str = "fast-downward",
+    planner: str = STUDY_PLANNER,
     progress: Callable[[str, int], Callable[[], None]] | None = None,
-    tidy: float = TIDY,
 ) -> CampaignResult:
     """Runs the whole campaign.
 
@@ -269,7 +271,6 @@ def run_campaign(
         variants: Names of the variants to run (all when ``None``).
         planner: The planner's registry name.
         progress: ``progress(stage, total)`` returns a callable ticked once per finished job.
-        tidy: Probability that a volunteer leaves one cube on each spot.
 
     Returns:
         The result.
@@ -277,7 +278,7 @@ def run_campaign(
     rng = np.random.default_rng(seed)
     chosen = tuple(v for v in VARIANTS if variants is None or v.name in set(variants))
     tick_factory = progress or (lambda stage, total: lambda: None)
-    volunteers = make_volunteers(n, rng, tidy)
+    volunteers = make_volunteers(n, rng)
     folder.mkdir(parents=True, exist_ok=True)
     demonstrations = _pool_map(
         _demonstrate_job,

@@ -7,11 +7,7 @@ a stack of 2 and of 3); and one volunteer who never demonstrates unstacking. The
 planned symbolically on the arrangement (a greedy random walk biased towards the kinds still missing), then
 performed by the physics teacher of :mod:`onedemo.sim.demonstrator`. Afterwards the volunteer leaves an
 arrangement of their own, distinct from the others', which serves as init and as goal.
-
-How people leave the table is the one free parameter of the model: a *tidy* volunteer (probability
-``tidy``) puts one cube on each spot, any other one leaves a random arrangement of stacks. The default 0.5 is
-read off the paper's Table 4: the domain without unstacking solved 48 % of the problems, and such a domain
-solves exactly the problems whose init has no stack, so about half the arrangements had none.
+Left arrangements are uniform: each cube goes onto a random spot's stack, in random order.
 """
 
 from __future__ import annotations
@@ -51,12 +47,8 @@ class Volunteer:
     left: Arrangement
 
 
-TIDY = 0.5
-"""Default probability that a volunteer leaves one cube on each spot."""
-
-
-def make_volunteers(n: int, rng: np.random.Generator, tidy: float = TIDY) -> list[Volunteer]:
-    """Draws ``n`` volunteers with distinct left arrangements (``tidy``: probability of one cube per spot)."""
+def make_volunteers(n: int, rng: np.random.Generator) -> list[Volunteer]:
+    """Draws ``n`` volunteers with distinct left arrangements."""
     volunteers: list[Volunteer] = []
     left_seen: set[Arrangement] = set()
     for i in range(n):
@@ -66,18 +58,12 @@ def make_volunteers(n: int, rng: np.random.Generator, tidy: float = TIDY) -> lis
         else:
             start = random_arrangement(rng, CUBES, SPOTS)
         script = plan_script(style, start, rng)
-        left = _left(rng, tidy)
+        left = random_arrangement(rng, CUBES, SPOTS)
         while left in left_seen:
-            left = _left(rng, tidy)
+            left = random_arrangement(rng, CUBES, SPOTS)
         left_seen.add(left)
         volunteers.append(Volunteer(i + 1, style, start, script, left))
     return volunteers
-
-
-def _left(rng: np.random.Generator, tidy: float) -> Arrangement:
-    if rng.random() < tidy:
-        return arrangement_from({s: [str(c)] for s, c in zip(SPOTS, rng.permutation(CUBES), strict=True)}, SPOTS)
-    return random_arrangement(rng, CUBES, SPOTS)
 
 
 def _wanted(style: Style) -> list[str]:

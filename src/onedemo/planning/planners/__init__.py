@@ -2,8 +2,9 @@
 
 A planner has a ``name`` and ``solve(task, timeout_s, optimal) -> PlanResult``; it runs in a temporary
 directory, stops after ``timeout_s`` and reports its outcome as a :class:`onedemo.planning.task.PlanStatus`.
-``fast-downward`` (the default) runs Fast Downward through unified-planning; ``pyperplan`` is the pure
-Python fallback.
+``fast-downward`` (the default) runs Fast Downward through unified-planning; ``fast-downward-driver`` runs the
+same Fast Downward build with its own driver, for batches of small tasks (the campaign); ``pyperplan`` is the
+pure Python fallback.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from collections.abc import Callable
 from typing import Protocol
 
 from onedemo.planning.planners.fast_downward import FastDownward
+from onedemo.planning.planners.fd_driver import FastDownwardDriver
 from onedemo.planning.planners.pyperplan_planner import Pyperplan
 from onedemo.planning.task import PlanningTask, PlanResult
 
@@ -28,6 +30,7 @@ class Planner(Protocol):
 
 PLANNERS: dict[str, Callable[[], Planner]] = {
     FastDownward.name: FastDownward,
+    FastDownwardDriver.name: FastDownwardDriver,
     Pyperplan.name: Pyperplan,
 }
 DEFAULT_PLANNER = FastDownward.name

@@ -17,6 +17,7 @@ import time
 from typing import Any
 
 from onedemo.planning.task import PlanningTask, PlanResult, PlanStatus, Step
+from onedemo.planning.up_io import read_up_problem
 
 ALIAS = "lama-first"
 
@@ -30,13 +31,12 @@ class FastDownward:
         """Plans with Fast Downward."""
         from unified_planning.engines import PlanGenerationResultStatus as UpStatus
         from unified_planning.exceptions import UPException
-        from unified_planning.io import PDDLReader
         from unified_planning.shortcuts import get_environment
 
         get_environment().credits_stream = None
         start = time.monotonic()
         try:
-            problem = PDDLReader().parse_problem_string(task.domain_pddl, task.problem_pddl)
+            problem = read_up_problem(task.domain_pddl, task.problem_pddl)
         except (UPException, SyntaxError, ValueError) as err:
             return PlanResult(PlanStatus.ERROR, (), self.name, f"unified-planning could not read the task: {err}")
         with _engine(optimal) as planner:
