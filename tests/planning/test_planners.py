@@ -97,3 +97,18 @@ def test_validation_names_the_failing_step() -> None:
     assert not short.is_valid and "goal" in short.reason
     unknown = validate_plan(task.domain_pddl, task.problem_pddl, (Step("fly", ("l1",)),))
     assert unknown.reason == "step 1 (fly l1): no skill called 'fly'"
+
+
+def test_replaying_a_plan_agrees_with_unified_planning() -> None:
+    from onedemo.planning.validate import replay_plan
+
+    task = make_task(DOMAIN, PROBLEM)
+    good = (Step("swap", ("l1", "l2")),)
+    assert replay_plan(task.domain, task.problem, good).is_valid
+    bad = (Step("switch_on", ("l1",)),)
+    assert replay_plan(task.domain, task.problem, bad).reason == "step 1 (switch_on l1): a precondition does not hold"
+    assert not replay_plan(task.domain, task.problem, ()).is_valid
+    assert (
+        replay_plan(task.domain, task.problem, (Step("fly", ("l1",)),)).reason
+        == "step 1 (fly l1): no skill called 'fly'"
+    )

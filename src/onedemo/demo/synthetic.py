@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import Protocol
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -70,37 +71,37 @@ class KinematicTeacher:
     def pick(self, obj: str) -> None:
         """Grasps ``obj`` from above and lifts it (one segment)."""
         self._press("start")
-        grasp = self._grasp_pose(obj)
-        self._move(grasp.translated(0, 0, self.approach_m), waypoint=True)
-        self._move(grasp, waypoint=True)
-        self._set_gripper(True, obj)
-        self._move(grasp.translated(0, 0, self.approach_m), waypoint=True)
+        self._grasp(obj)
         self._press("stop")
 
     def place(self, target: str) -> None:
         """Puts the held object down onto ``target`` (a spot or an object) and retreats (one segment)."""
         self._press("start")
-        release = self._release_pose(target)
-        self._move(release.translated(0, 0, self.approach_m), waypoint=True)
-        self._move(release, waypoint=True)
-        self._set_gripper(False, None)
-        self._move(release.translated(0, 0, self.approach_m), waypoint=True)
+        self._release(target)
         self._press("stop")
 
     def pick_and_place(self, obj: str, target: str) -> None:
         """A non-atomic demonstration: pick ``obj`` and put it on ``target`` in one segment."""
         self._press("start")
+        self._grasp(obj)
+        self._release(target)
+        self._press("stop")
+
+    def _grasp(self, obj: str) -> None:
+        """Above, down, close, up."""
         grasp = self._grasp_pose(obj)
         self._move(grasp.translated(0, 0, self.approach_m), waypoint=True)
         self._move(grasp, waypoint=True)
         self._set_gripper(True, obj)
         self._move(grasp.translated(0, 0, self.approach_m), waypoint=True)
+
+    def _release(self, target: str) -> None:
+        """Above, down, open, up."""
         release = self._release_pose(target)
         self._move(release.translated(0, 0, self.approach_m), waypoint=True)
         self._move(release, waypoint=True)
         self._set_gripper(False, None)
         self._move(release.translated(0, 0, self.approach_m), waypoint=True)
-        self._press("stop")
 
     def idle(self, seconds: float) -> None:
         """Waits, recording frames."""
@@ -211,16 +212,31 @@ def paper_cell() -> tuple[Header, dict[str, Pose]]:
     return Header(0.0, tuple(nodes), MappingProxyType(fixed)), poses
 
 
-def teach_paper_skills(teacher: KinematicTeacher) -> None:
+class Teacher(Protocol):
+    """What a teacher does, kinematic or in physics."""
+
+    def pick(self, obj: str) -> None:
+        """Grasps ``obj`` and lifts it (one segment)."""
+
+    def place(self, target: str) -> None:
+        """Puts the held object onto ``target`` (one segment)."""
+
+    def idle(self, seconds: float) -> None:
+        """Waits."""
+
+
+PAPER_SCRIPT = (("pick", "green"), ("place", "spot_3"), ("pick", "red"), ("place", "green"))
+"""Unstack green from yellow, place it on the free spot, pick red from spot_2, stack red on green."""
+
+
+def teach_paper_skills(teacher: Teacher, pause_s: float = 0.5) -> None:
     """Demonstrates unstack, place, pick and stack once each in the paper's cell (start: green on yellow)."""
-    teacher.pick("green")  # unstack green from yellow
-    teacher.idle(0.5)
-    teacher.place("spot_3")  # place green on the free spot
-    teacher.idle(0.5)
-    teacher.pick("red")  # pick red from spot_2
-    teacher.idle(0.5)
-    teacher.place("green")  # stack red on green
-    teacher.idle(0.5)
+    for verb, arg in PAPER_SCRIPT:
+        if verb == "pick":
+            teacher.pick(arg)
+        else:
+            teacher.place(arg)
+        teacher.idle(pause_s)
 
 
 def random_cell(rng: np.random.Generator, cubes: int, spots: int) -> tuple[Header, dict[str, Pose]]:

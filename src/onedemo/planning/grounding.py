@@ -77,6 +77,25 @@ def _ground_action(action: Action, by_type: dict[str, list[str]]) -> Iterable[Gr
         )
 
 
+def ground_step(action: Action, args: tuple[str, ...]) -> GroundAction | None:
+    """The grounding of ``action`` on ``args``, or ``None`` when the arity is wrong or an inequality breaks."""
+    if len(args) != len(action.parameters):
+        return None
+    binding = dict(zip((var for var, _ in action.parameters), args, strict=True))
+    if any(binding[a] == binding[b] for a, b in action.inequalities):
+        return None
+    pre = [_fact(lit, binding) for lit in action.preconditions]
+    eff = [_fact(lit, binding) for lit in action.effects]
+    return GroundAction(
+        action.name,
+        args,
+        frozenset(f for f, neg in pre if not neg),
+        frozenset(f for f, neg in pre if neg),
+        frozenset(f for f, neg in eff if not neg),
+        frozenset(f for f, neg in eff if neg),
+    )
+
+
 def _fact(lit: Literal, binding: dict[str, str]) -> tuple[Fact, bool]:
     return Fact(lit.label, tuple(binding[a] for a in lit.args)), lit.negated
 

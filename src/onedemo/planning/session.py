@@ -23,7 +23,7 @@ from onedemo.planning.pddl import Domain, domain_from_skills
 from onedemo.planning.planners import DEFAULT_PLANNER, get_planner
 from onedemo.planning.problem import Fact, build_problem, goal_from_network
 from onedemo.planning.task import PlanningTask, PlanResult, PlanStatus, make_task
-from onedemo.planning.validate import ValidationReport, validate_plan
+from onedemo.planning.validate import ValidationReport, replay_plan, validate_plan
 from onedemo.scene.files import Scene, scene_network
 from onedemo.scene.network import SemanticNetwork
 from onedemo.scene.predicates import PredicateSet, default_predicates
@@ -105,7 +105,11 @@ def build_task(
 
 
 def plan_task(
-    task: PlanningTask, planner: str = DEFAULT_PLANNER, timeout_s: float = DEFAULT_TIMEOUT_S, optimal: bool = False
+    task: PlanningTask,
+    planner: str = DEFAULT_PLANNER,
+    timeout_s: float = DEFAULT_TIMEOUT_S,
+    optimal: bool = False,
+    validator: str = "unified-planning",
 ) -> tuple[PlanResult, ValidationReport | None, Diagnosis | None]:
     """Plans, validates a found plan, diagnoses a missing one.
 
@@ -114,6 +118,7 @@ def plan_task(
         planner: A name of :data:`onedemo.planning.planners.PLANNERS`.
         timeout_s: Time limit of the planner call.
         optimal: Ask for an optimal plan.
+        validator: ``unified-planning`` (the emitted text, read back) or ``replay`` (onedemo's own semantics).
     """
     state = frozenset(task.problem.init)
     if all(holds(state, g) for g in task.problem.goal):
@@ -121,6 +126,8 @@ def plan_task(
     else:
         result = get_planner(planner).solve(task, timeout_s, optimal)
     if result.status == PlanStatus.SOLVED:
+        if validator == "replay":
+            return result, replay_plan(task.domain, task.problem, result.steps), None
         return result, validate_plan(task.domain_pddl, task.problem_pddl, result.steps), None
     return result, None, diagnose(task.domain, task.problem)
 

@@ -5,6 +5,10 @@ steps become a ``SequentialPlan`` of action instances over the read objects, and
 it: every precondition must hold when its step runs and the goal at the end. A step naming an unknown
 skill or object, or with the wrong number of arguments, is invalid too. The result says which step failed
 and why, as data.
+
+:func:`replay_plan` checks the same with onedemo's own STRIPS semantics (:mod:`onedemo.planning.grounding`)
+on the models the text was written from, without reading the text back; the campaign, which validates
+every plan again in an independent reference model, uses it to spare a thousand PDDL parses.
 """
 
 from __future__ import annotations
@@ -13,6 +17,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from onedemo.planning.grounding import apply, ground_step, holds
+from onedemo.planning.pddl import Domain
+from onedemo.planning.problem import Problem
 from onedemo.planning.task import Step
 from onedemo.planning.up_io import read_up_problem
 
@@ -75,3 +82,24 @@ def validate_plan(domain_pddl: str, problem_pddl: str, steps: Sequence[Step]) ->
         return ValidationReport(False, f"{where}: a precondition does not hold")
     reason = result.reason.name.lower().replace("_", " ") if result.reason is not None else "invalid"
     return ValidationReport(False, f"the plan is invalid: {reason}")
+
+
+def replay_plan(domain: Domain, problem: Problem, steps: Sequence[Step]) -> ValidationReport:
+    """Checks ``steps`` by replaying them on the models with onedemo's STRIPS semantics."""
+    actions = {a.name: a for a in domain.actions}
+    objects = {name for name, _ in problem.objects}
+    state = frozenset(problem.init)
+    for i, step in enumerate(steps, start=1):
+        if step.skill not in actions:
+            return ValidationReport(False, f"step {i} {step.pddl()}: no skill called {step.skill!r}")
+        missing = [a for a in step.args if a not in objects]
+        if missing:
+            return ValidationReport(False, f"step {i} {step.pddl()}: no object called {missing[0]!r}")
+        grounded = ground_step(actions[step.skill], step.args)
+        if grounded is None or not grounded.is_applicable(state):
+            return ValidationReport(False, f"step {i} {step.pddl()}: a precondition does not hold")
+        state = apply(state, grounded)
+    unmet = [g.pddl() for g in problem.goal if not holds(state, g)]
+    if unmet:
+        return ValidationReport(False, "the plan is invalid: the goal does not hold at the end: " + " ".join(unmet))
+    return ValidationReport(True)

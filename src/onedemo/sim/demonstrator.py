@@ -21,7 +21,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from onedemo.demo.log import Event, EventKind, Record, write_log
-from onedemo.demo.synthetic import TOOL_DOWN, Noise
+from onedemo.demo.synthetic import TOOL_DOWN, Noise, teach_paper_skills
 from onedemo.geometry import Pose
 from onedemo.scene.model import Observation
 from onedemo.sim.camera import observe
@@ -220,11 +220,4 @@ class VirtualTeacher:
 
 def demonstrate_paper_skills(teacher: VirtualTeacher) -> None:
     """Unstack, place, pick and stack once each in the paper's cell (green on yellow, red on spot_2)."""
-    teacher.pick("green")  # unstack green from yellow
-    teacher.idle(0.3)
-    teacher.place("spot_3")  # place green on the free spot
-    teacher.idle(0.3)
-    teacher.pick("red")  # pick red from spot_2
-    teacher.idle(0.3)
-    teacher.place("green")  # stack red on green
-    teacher.idle(0.3)
+    teach_paper_skills(teacher, pause_s=0.3)

@@ -30,11 +30,7 @@ def ground(lit: Literal, bound: Mapping[str, str]) -> Triplet:
 def unmet_preconditions(state: Set[Triplet], skill: Skill, args: Sequence[str]) -> list[str]:
     """The preconditions that do not hold in ``state``, in PDDL over the objects; empty when applicable."""
     bound = binding(skill, args)
-    unmet = []
-    for lit in skill.preconditions:
-        fact = ground(lit, bound)
-        if (fact in state) == lit.negated:
-            unmet.append(f"(not {fact})" if lit.negated else str(fact))
+    unmet = _unmet(state, skill.preconditions, bound)
     unmet += [f"(not (= {bound[a]} {bound[b]}))" for a, b in skill.inequalities if bound[a] == bound[b]]
     return unmet
 
@@ -49,9 +45,13 @@ def apply(state: Set[Triplet], skill: Skill, args: Sequence[str]) -> frozenset[T
 
 def unmet_effects(state: Set[Triplet], skill: Skill, args: Sequence[str]) -> list[str]:
     """The effects that do not hold in ``state`` after the step, in PDDL over the objects."""
-    bound = binding(skill, args)
+    return _unmet(state, skill.effects, binding(skill, args))
+
+
+def _unmet(state: Set[Triplet], literals: Sequence[Literal], bound: Mapping[str, str]) -> list[str]:
+    """The literals that do not hold in ``state`` under ``bound``, in PDDL."""
     unmet = []
-    for lit in skill.effects:
+    for lit in literals:
         fact = ground(lit, bound)
         if (fact in state) == lit.negated:
             unmet.append(f"(not {fact})" if lit.negated else str(fact))

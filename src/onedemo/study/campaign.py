@@ -229,7 +229,7 @@ def _demonstrate_job(args: tuple[Volunteer, Path, int]) -> Demonstration:
 
 def _plan_job(args: tuple[Any, str]) -> tuple[Any, Any, Any]:
     task, planner = args
-    return plan_task(task, planner)
+    return plan_task(task, planner, validator="replay")  # every plan is checked again in the reference model
 
 
 def _reference_job(args: tuple[tuple[tuple[Skill, tuple[str, ...]], ...], Arrangement, Arrangement]) -> Any:
