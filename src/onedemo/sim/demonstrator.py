@@ -1,9 +1,10 @@
 """The virtual teacher: demonstrations performed in the physics cell the way a person guides the robot.
 
 A demonstration of a skill is a sequence of straight moves of the TCP, each followed by a short pause and a
-press of the ``waypoint`` button: for a pick, above the object, down to it, close, up; for a place, above the
-target, down until the held object is a few millimetres above it, open (the object drops and settles under
-physics), up. ``start`` and ``stop`` frame each skill; a non-atomic demonstration
+press of the ``waypoint`` button: for a pick, above the object, down to it, close, up; for a place, first
+straight up until the held object clears everything in the cell (no button: a person just lifts it over the
+towers), across to high above the target, above it, down until the held object is a few millimetres above it,
+open (the object drops and settles under physics), up. ``start`` and ``stop`` frame each skill; a non-atomic demonstration
 (:meth:`VirtualTeacher.pick_and_place`) does both halves in one segment. Human variation is drawn per
 demonstration from the ``numpy.random.Generator`` passed in (:class:`Variation`): approach height, release
 clearance, small grasp and release offsets and yaw, speed, pauses, and up to a few extra via waypoints on the way
@@ -166,13 +167,31 @@ class VirtualTeacher:
         tx, ty, tz = (float(c) for c in object_at + tcp_from_object)
         release = Pose((tx, ty, tz), self._tool())
         above = release.translated(0, 0, approach)
-        self._via(above, int(self.rng.integers(v.extra_waypoints[0], v.extra_waypoints[1] + 1)))
+        # a person lifts the held object over whatever stands in the way before carrying it across
+        clear = self._clearance(held)
+        here = self.cell.gripper_pose()
+        if here.position[2] < clear:
+            self.cell.move_gripper(Pose((here.position[0], here.position[1], clear), here.quaternion), self._speed)
+        high = Pose((above.position[0], above.position[1], max(clear, above.position[2])), above.quaternion)
+        self._via(high, int(self.rng.integers(v.extra_waypoints[0], v.extra_waypoints[1] + 1)))
+        if high.position[2] > above.position[2] + 1e-6:
+            self._to(high)
         self._to(above)
         self._to(release)
         self.cell.open_gripper()
         self._pause()
         self._pause()
         self._to(above)
+
+    def _clearance(self, held: str) -> float:
+        """A TCP height at which the held object passes over every other object (with a margin)."""
+        header = self.cell.header
+        tops = [
+            self.cell.object_pose(n.name).position[2] + n.size_m[2] / 2
+            for n in header.nodes
+            if n.kind == "object" and n.name != held
+        ]
+        return max(tops, default=header.table_z) + header.node(held).size_m[2] + 0.03
 
     def _via(self, above: Pose, count: int) -> None:
         """Extra waypoints on the way across, each on the line to the target and a little higher."""
