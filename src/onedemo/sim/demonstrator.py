@@ -4,8 +4,8 @@ A demonstration of a skill is a sequence of straight moves of the TCP, each foll
 press of the ``waypoint`` button: for a pick, above the object, down to it, close, up; for a place, first
 straight up until the held object clears everything in the cell (no button: a person just lifts it over the
 towers), across to high above the target, above it, down until the held object is a few millimetres above it,
-open (the object drops and settles under physics), up. ``start`` and ``stop`` frame each skill; a non-atomic demonstration
-(:meth:`VirtualTeacher.pick_and_place`) does both halves in one segment. Human variation is drawn per
+open (the object drops and settles under physics), up. ``start`` and ``stop`` frame each skill; a non-atomic
+demonstration (:meth:`VirtualTeacher.pick_and_place`) does both halves in one segment. Human variation is drawn per
 demonstration from the ``numpy.random.Generator`` passed in (:class:`Variation`): approach height, release
 clearance, small grasp and release offsets and yaw, speed, pauses, and up to a few extra via waypoints on the way
 across. Frames are recorded at ``rate_hz`` from
