@@ -18,7 +18,7 @@ from typing import Protocol
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from onedemo.demo.log import Event, Record
+from onedemo.demo.log import Event, EventKind, Record
 from onedemo.geometry import Pose
 from onedemo.scene.model import Header, Node, Observation
 
@@ -35,8 +35,44 @@ class Noise:
     drop: float = 0.02
 
 
+class Segments:
+    """The three demonstrations a teacher records, each framed by ``start`` and ``stop``.
+
+    A teacher provides ``_press`` (a button), ``_grasp`` (above, down, close, up) and ``_release`` (to the
+    target, down, open, up); the segments are the same for the kinematic and the physics teacher.
+    """
+
+    def _press(self, kind: EventKind) -> None:
+        raise NotImplementedError
+
+    def _grasp(self, obj: str) -> None:
+        raise NotImplementedError
+
+    def _release(self, target: str) -> None:
+        raise NotImplementedError
+
+    def pick(self, obj: str) -> None:
+        """Grasps ``obj`` from above and lifts it (one segment)."""
+        self._press("start")
+        self._grasp(obj)
+        self._press("stop")
+
+    def place(self, target: str) -> None:
+        """Puts the held object onto ``target`` (a spot or an object) and retreats (one segment)."""
+        self._press("start")
+        self._release(target)
+        self._press("stop")
+
+    def pick_and_place(self, obj: str, target: str) -> None:
+        """A non-atomic demonstration: pick ``obj`` and put it on ``target`` in one segment."""
+        self._press("start")
+        self._grasp(obj)
+        self._release(target)
+        self._press("stop")
+
+
 @dataclass
-class KinematicTeacher:
+class KinematicTeacher(Segments):
     """Demonstrates pick, place, stack and unstack in a cell, recording frames and button events.
 
     Attributes:
@@ -67,25 +103,6 @@ class KinematicTeacher:
         self._frame()
 
     # --- what the teacher does ------------------------------------------------------------------------
-
-    def pick(self, obj: str) -> None:
-        """Grasps ``obj`` from above and lifts it (one segment)."""
-        self._press("start")
-        self._grasp(obj)
-        self._press("stop")
-
-    def place(self, target: str) -> None:
-        """Puts the held object down onto ``target`` (a spot or an object) and retreats (one segment)."""
-        self._press("start")
-        self._release(target)
-        self._press("stop")
-
-    def pick_and_place(self, obj: str, target: str) -> None:
-        """A non-atomic demonstration: pick ``obj`` and put it on ``target`` in one segment."""
-        self._press("start")
-        self._grasp(obj)
-        self._release(target)
-        self._press("stop")
 
     def _grasp(self, obj: str) -> None:
         """Above, down, close, up."""
@@ -169,9 +186,8 @@ class KinematicTeacher:
                     support = max(support, top)
             self.poses[node.name] = Pose((x, y, support + node.size_m[2] / 2.0), self.poses[node.name].quaternion)
 
-    def _press(self, kind: str) -> None:
-        assert kind in ("start", "waypoint", "stop")
-        self.records.append(Event(round(self.t_s, 6), kind))  # type: ignore[arg-type]
+    def _press(self, kind: EventKind) -> None:
+        self.records.append(Event(round(self.t_s, 6), kind))
 
     def _frame(self) -> None:
         seen: dict[str, Pose] = {}

@@ -17,7 +17,7 @@ from types import MappingProxyType
 from onedemo.errors import InputError
 from onedemo.geometry import Pose
 from onedemo.scene.model import GRIPPER, Header, Node
-from onedemo.vision.yamlfile import Fields, load_yaml_map
+from onedemo.vision.yamlfile import Fields, load_yaml_map, node_from
 
 POSE_STAMPED = "geometry_msgs/msg/PoseStamped"
 TF_MESSAGE = "tf2_msgs/msg/TFMessage"
@@ -79,7 +79,7 @@ def load_topic_map(path: Path | str) -> TopicMap:
     fixed: dict[str, Pose] = {}
     sources: list[Source] = []
     for item in top.items("objects"):
-        node = _node(item, [n.name for n in nodes])
+        node = node_from(item, [n.name for n in nodes])
         nodes.append(node)
         if item.has("pose"):
             fixed[node.name] = item.pose("pose")
@@ -107,19 +107,6 @@ def load_topic_map(path: Path | str) -> TopicMap:
         top.number("rate_hz", 30.0, positive=True),
         MappingProxyType(dict(top.mapping.key_lines)),
     )
-
-
-def _node(item: Fields, taken: list[str]) -> Node:
-    name = item.string("name")
-    if name in taken:
-        raise item.fail("name", f"expected a unique object name, found {name!r} twice")
-    cls = item.string("class")
-    if cls == GRIPPER:
-        return Node(name, cls)
-    sx, sy, sz = item.numbers("size", 3)
-    if min(sx, sy, sz) < 0:
-        raise item.fail("size", f"expected sizes of at least 0, found {[sx, sy, sz]}")
-    return Node(name, cls, (sx, sy, sz))
 
 
 def _source(item: Fields, name: str) -> Source | None:

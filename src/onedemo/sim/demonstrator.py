@@ -22,7 +22,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from onedemo.demo.log import Event, EventKind, Record, write_log
-from onedemo.demo.synthetic import TOOL_DOWN, Noise, teach_paper_skills
+from onedemo.demo.synthetic import TOOL_DOWN, Noise, Segments, teach_paper_skills
 from onedemo.geometry import Pose
 from onedemo.scene.model import Observation
 from onedemo.sim.camera import observe
@@ -64,7 +64,7 @@ NO_VARIATION = Variation((0.1, 0.1), (0.004, 0.004), 0.0, 0.0, 0.0, (0.25, 0.25)
 """A perfectly repeatable teacher."""
 
 
-class VirtualTeacher:
+class VirtualTeacher(Segments):
     """Demonstrates skills in a cell and records the log.
 
     Args:
@@ -100,25 +100,6 @@ class VirtualTeacher:
             self.cell.observers.remove(self._frame)
 
     # --- what the teacher does ------------------------------------------------------------------------
-
-    def pick(self, obj: str) -> None:
-        """Grasps ``obj`` from above and lifts it (one segment)."""
-        self._press("start")
-        self._grasp(obj)
-        self._press("stop")
-
-    def place(self, target: str) -> None:
-        """Puts the held object onto ``target`` (a spot or an object) and retreats (one segment)."""
-        self._press("start")
-        self._release(target)
-        self._press("stop")
-
-    def pick_and_place(self, obj: str, target: str) -> None:
-        """A non-atomic demonstration: pick ``obj`` and put it on ``target`` in one segment."""
-        self._press("start")
-        self._grasp(obj)
-        self._release(target)
-        self._press("stop")
 
     def idle(self, seconds: float) -> None:
         """Waits without touching anything (the recording goes on)."""

@@ -18,7 +18,7 @@ from types import MappingProxyType
 from onedemo.geometry import Pose
 from onedemo.scene.model import GRIPPER, Header, Node
 from onedemo.vision.errors import VisionError
-from onedemo.vision.yamlfile import Fields, load_yaml_map
+from onedemo.vision.yamlfile import Fields, load_yaml_map, node_from
 
 DICTIONARIES = (
     "DICT_4X4_50",
@@ -96,7 +96,7 @@ def load_markers(path: Path | str) -> MarkerMap:
     fixed: dict[str, Pose] = {}
     markers: dict[int, Marker] = {}
     for item in top.items("objects"):
-        node = _node(item, [n.name for n in nodes])
+        node = node_from(item, [n.name for n in nodes])
         nodes.append(node)
         if item.has("pose"):
             fixed[node.name] = item.pose("pose")
@@ -108,19 +108,6 @@ def load_markers(path: Path | str) -> MarkerMap:
         raise top.fail("objects", f"expected exactly one object of class 'gripper', found {len(grippers)}")
     header = Header(top.number("table_z", 0.0), tuple(nodes), MappingProxyType(fixed))
     return MarkerMap(dictionary, header, MappingProxyType(markers))
-
-
-def _node(item: Fields, taken: list[str]) -> Node:
-    name = item.string("name")
-    if name in taken:
-        raise item.fail("name", f"expected a unique object name, found {name!r} twice")
-    cls = item.string("class")
-    if cls == GRIPPER:
-        return Node(name, cls)
-    sx, sy, sz = item.numbers("size", 3)
-    if min(sx, sy, sz) < 0:
-        raise item.fail("size", f"expected sizes of at least 0, found {[sx, sy, sz]}")
-    return Node(name, cls, (sx, sy, sz))
 
 
 def _markers(item: Fields, obj: str, default_length: float | None, taken: dict[int, Marker]) -> list[Marker]:

@@ -18,6 +18,7 @@ import yaml
 from onedemo.errors import InputError
 from onedemo.geometry import Pose, check_pose
 from onedemo.jsonfile import is_number, read_text
+from onedemo.scene.model import GRIPPER, Node
 
 
 class YamlMap(dict[str, Any]):
@@ -179,3 +180,17 @@ def _brief(value: object) -> str:
         return repr(value)
     text = repr(list(value) if isinstance(value, Sequence) and not isinstance(value, str) else value)
     return text if len(text) <= 50 else text[:47] + "..."
+
+
+def node_from(item: Fields, taken: list[str]) -> Node:
+    """A node from an ``objects`` entry (``name``, ``class``, ``size`` unless a gripper), its name unique."""
+    name = item.string("name")
+    if name in taken:
+        raise item.fail("name", f"expected a unique object name, found {name!r} twice")
+    cls = item.string("class")
+    if cls == GRIPPER:
+        return Node(name, cls)
+    sx, sy, sz = item.numbers("size", 3)
+    if min(sx, sy, sz) < 0:
+        raise item.fail("size", f"expected sizes of at least 0, found {[sx, sy, sz]}")
+    return Node(name, cls, (sx, sy, sz))
