@@ -103,3 +103,20 @@ def test_a_chosen_name_never_shadows_a_robot_built_in(paper_log: Path, tmp_path:
     names = sorted(p.stem for p in (library / "skills").glob("*.json"))
     assert "gripper_close" not in names and "movel" not in names
     assert "gripper_close_2" in names and any(n.startswith("movel") for n in names)
+
+
+def test_learn_split_turns_a_whole_pick_and_place_into_a_pick_and_a_place(tmp_path: Path) -> None:
+    from onedemo.demo.log import write_log
+    from onedemo.demo.synthetic import KinematicTeacher, paper_cell
+
+    header, poses = paper_cell()
+    teacher = KinematicTeacher(header, poses)
+    teacher.pick_and_place("red", "spot_3")
+    write_log(tmp_path / "pp.jsonl", header, teacher.records)
+    assert main(["learn", str(tmp_path / "pp.jsonl"), "--library", str(tmp_path / "whole")]) == 0
+    assert main(["learn", str(tmp_path / "pp.jsonl"), "--library", str(tmp_path / "cut"), "--split"]) == 0
+    assert sorted(p.stem for p in (tmp_path / "whole" / "skills").glob("*.json")) == ["move_cube_from_spot_to_spot"]
+    assert sorted(p.stem for p in (tmp_path / "cut" / "skills").glob("*.json")) == [
+        "pick_cube_from_spot",
+        "place_cube_on_spot",
+    ]

@@ -22,9 +22,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("logs", nargs="+", type=Path, metavar="LOG", help="demonstration logs (.jsonl)")
     parser.add_argument("--library", required=True, type=Path, metavar="LIB", help="skill library folder")
     parser.add_argument("--name", action="append", default=[], help="name of the next learned skill (repeatable)")
+    parser.add_argument(
+        "--split",
+        action="store_true",
+        help="cut segments at the gripper's closing and opening (automatic segmentation)",
+    )
 
 
-def learn(logs: list[Path], library: Path, names: list[str]) -> list[Skill]:
+def learn(logs: list[Path], library: Path, names: list[str], split: bool = False) -> list[Skill]:
     """Reads every log first, then extracts every segment and writes the library once."""
     current = load_library(library, must_exist=False)
     parsed = [read_log(path) for path in logs]
@@ -32,7 +37,7 @@ def learn(logs: list[Path], library: Path, names: list[str]) -> list[Skill]:
     learned: list[Skill] = []
     chosen = [code_identifier(n) for n in names]
     for log in parsed:
-        for segment in segments(log):
+        for segment in segments(log, split=split):
             name = chosen.pop(0) if chosen else None
             skill = extract(segment, taken=[s.name for s in skills], name=name)
             skills.append(skill)
@@ -44,7 +49,7 @@ def learn(logs: list[Path], library: Path, names: list[str]) -> list[Skill]:
 def run(args: argparse.Namespace) -> int:
     """Learns and prints each skill."""
     console = Console(highlight=False, soft_wrap=True)
-    learned = learn(args.logs, args.library, args.name)
+    learned = learn(args.logs, args.library, args.name, args.split)
     if not learned:
         console.print("no start/stop segment in the logs: nothing learned")
     for skill in learned:
