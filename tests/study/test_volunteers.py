@@ -47,3 +47,24 @@ def test_the_repeating_volunteer_unstacks_several_times() -> None:
     volunteer = make_volunteers(3, rng)[2]
     script = plan_script("repeats", volunteer.start, np.random.default_rng(9))
     assert sum(a.kind == "unstack" for a in script) >= 2
+
+
+def test_repeating_volunteers_unstack_from_a_stack_of_three_and_of_two() -> None:
+    for v in make_volunteers(8, np.random.default_rng(2)):
+        if v.style != "repeats":
+            continue
+        stacks = {s: list(c) for s, c in v.start.stacks}
+        heights = set()
+        for action in v.script:
+            tops = [s for s, c in stacks.items() if c and c[-1] == action.obj]
+            spot = tops[0] if tops else ""
+            if action.verb == "pick" and spot:
+                if action.kind == "unstack":
+                    heights.add(len(stacks[spot]))
+                stacks[spot].pop()
+            elif action.verb == "place":
+                below = [
+                    s for s, c in stacks.items() if (s == action.target and not c) or (c and c[-1] == action.target)
+                ]
+                stacks[below[0]].append(action.obj)
+        assert {2, 3} <= heights, (v.index, heights)

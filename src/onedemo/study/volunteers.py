@@ -55,6 +55,9 @@ def make_volunteers(n: int, rng: np.random.Generator) -> list[Volunteer]:
         style = STYLES[i % len(STYLES)]
         if style == "no_unstack":  # never unstacking, they start from cubes standing alone
             start = arrangement_from({s: [str(c)] for s, c in zip(SPOTS, rng.permutation(CUBES), strict=True)}, SPOTS)
+        elif style == "repeats":  # they take a tower apart: unstacking from a stack of 3, then of 2
+            tower = [str(c) for c in rng.permutation(CUBES)]
+            start = arrangement_from({str(rng.choice(SPOTS)): tower}, SPOTS)
         else:
             start = random_arrangement(rng, CUBES, SPOTS)
         script = plan_script(style, start, rng)
