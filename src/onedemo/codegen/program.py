@@ -13,7 +13,8 @@ Between two skills the robot must get from where the last one left it to where t
 straight line at the height of a demonstrated approach can sweep a held cube through a tower standing in
 between. With a transit height (``transit_z_m``: the table plus every object's height stacked, plus a
 margin, so nothing in the cell can be taller) each call is preceded by two world-frame moves: straight up
-to that height, then across to above the next skill's first waypoint, from where the skill descends.
+to that height, then across to above the next skill's first waypoint, from where the skill descends. Up
+there nothing can be hit, so these moves go faster than the demonstrated ones (``TRANSIT_SPEED_MM_S``).
 Backends (:mod:`onedemo.codegen.drl`
 functions through :func:`format_drl_program`, :mod:`onedemo.codegen.urscript`) write each needed skill
 function once, then the calls in plan order.
@@ -87,6 +88,10 @@ def program_from_plan(
     return Program(tuple(calls), needed, MappingProxyType(current))
 
 
+TRANSIT_SPEED_MM_S = 400
+"""Speed of the moves between skills: above everything, nothing to be careful about."""
+
+
 def transit_height(heights_m: Sequence[float], table_z: float, margin_m: float = 0.02) -> float:
     """A TCP height above anything the cell can hold: every object stacked on the table, plus a margin."""
     return table_z + sum(heights_m) + margin_m
@@ -129,7 +134,7 @@ def format_drl_program(program: Program, io: GripperIO = DEFAULT_IO) -> str:
     calls = []
     for i, call in enumerate(program.calls, start=1):
         args = ", ".join(_posx(pose) for _, pose in call.poses)
-        moves = "".join(f"movel({_posx(pose)}, ref=DR_WORLD)\n" for pose in call.transit)
+        moves = "".join(f"movel({_posx(pose)}, vel={TRANSIT_SPEED_MM_S}, ref=DR_WORLD)\n" for pose in call.transit)
         calls.append(f"# {step_comment(i, call.step)}\n{moves}{call.skill.name}({args})\n")
     parts.append("".join(calls) if calls else "# the goal holds already: nothing to do\n")
     return "\n\n".join(part.rstrip("\n") + "\n" for part in parts)

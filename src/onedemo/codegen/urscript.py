@@ -13,7 +13,7 @@ objects' poses as ``p[…]`` literals. Identifiers that URScript reserves get a 
 from __future__ import annotations
 
 from onedemo.codegen.drl import GripperIO
-from onedemo.codegen.program import DEFAULT_IO, HEADER, Program, step_comment
+from onedemo.codegen.program import DEFAULT_IO, HEADER, TRANSIT_SPEED_MM_S, Program, step_comment
 from onedemo.geometry import Pose, urpose_from_pose
 from onedemo.skill.model import Skill
 
@@ -93,7 +93,7 @@ def format_urscript_program(program: Program, io: GripperIO = DEFAULT_IO) -> str
         body += urscript_function(skill)
     for i, call in enumerate(program.calls, start=1):
         body.append(f"# {step_comment(i, call.step)}")
-        body += [f"movel({ur_pose(pose)})" for pose in call.transit]
+        body += [f"movel({ur_pose(pose)}, v={TRANSIT_SPEED_MM_S / 1000})" for pose in call.transit]
         body.append(f"{ur_identifier(call.skill.name)}({', '.join(ur_pose(pose) for _, pose in call.poses)})")
     if not program.calls:
         body.append("# the goal holds already: nothing to do")
