@@ -194,3 +194,15 @@ def test_learn_on_bad_input_prints_one_line_exits_2_and_leaves_the_library(
     assert err == f"error: {bad}:6: field 't': t went backwards, expected at least 0.25, found 0.15\n"
     after = {p: p.read_bytes() for p in sorted(library.rglob("*")) if p.is_file()}
     assert after == before
+
+
+def test_written_files_get_the_usual_permissions(paper_log: Path, tmp_path: Path) -> None:
+    import os
+    import stat
+
+    copy = tmp_path / "copy.jsonl"
+    log = read_log(paper_log)
+    write_log(copy, log.header, log.records)
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(copy.stat().st_mode) == 0o666 & ~mask
