@@ -175,3 +175,13 @@ def test_without_hysteresis_a_jittering_measure_chatters() -> None:
         flips += previous is not None and now != previous
         previous = now
     assert flips > 20
+
+
+def test_thresholds_are_configurable() -> None:
+    header = cell("a")
+    far = {"g": at(0.4, 0, 0.055), "a": at(0.4, 0, 0.025)}  # TCP 3 cm from the centre: beyond enter (2 cm)
+    default = update(initial_network(header), Observation(0.0, MappingProxyType(far), True), header)
+    assert not default.holds("is_holding", "g", "a")
+    looser = default_predicates().with_thresholds("is_holding", 1, enter=0.035, exit=0.05)
+    net = update(initial_network(header), Observation(0.0, MappingProxyType(far), True), header, looser)
+    assert net.holds("is_holding", "g", "a")

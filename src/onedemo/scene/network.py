@@ -7,7 +7,7 @@ latest poses, the gripper state and Π_k; :func:`onedemo.scene.update.update` ma
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -61,12 +61,3 @@ class SemanticNetwork:
     def holds(self, label: str, *nodes: str) -> bool:
         """Whether ``label(nodes…)`` is in Π_k."""
         return Triplet(label, nodes) in self.facts
-
-    def facts_about(self, node: str) -> list[Triplet]:
-        """The sorted triplets that mention ``node``."""
-        return sorted(t for t in self.facts if node in t.nodes)
-
-    def relational_facts(self, static_labels: Iterable[str]) -> frozenset[Triplet]:
-        """Π_k without the static type facts whose labels are given."""
-        static = frozenset(static_labels)
-        return frozenset(t for t in self.facts if t.label not in static)

@@ -91,9 +91,13 @@ class PredicateSet:
         raise KeyError(name)
 
     def with_relation(self, relation: Relation) -> PredicateSet:
-        """This set with ``relation`` added (or replacing the one of the same name)."""
-        kept = tuple(r for r in self.relations if r.name != relation.name)
-        return replace(self, relations=(*kept, relation))
+        """This set with ``relation`` added at the end, or replacing the one of the same name in its place.
+
+        The order matters: a relation may read the relations evaluated before it.
+        """
+        if any(r.name == relation.name for r in self.relations):
+            return replace(self, relations=tuple(relation if r.name == relation.name else r for r in self.relations))
+        return replace(self, relations=(*self.relations, relation))
 
     def with_thresholds(self, name: str, condition: int, enter: float, exit: float) -> PredicateSet:
         """This set with new thresholds for one condition of one relation."""

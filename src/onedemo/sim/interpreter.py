@@ -19,7 +19,7 @@ function before and after its body, which is where the executor checks a skill's
 from __future__ import annotations
 
 import ast
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -393,14 +393,3 @@ def _bit_value(value: Value) -> int:
 
 def _is_world(ref: Value) -> bool:
     return isinstance(ref, Constant) and ref.name in ("DR_WORLD", "DR_BASE")
-
-
-def check_arity(program: Program, name: str, count: int) -> str | None:
-    """Why a function cannot take ``count`` arguments, or ``None`` when it can."""
-    function = program.functions.get(name)
-    if function is None:
-        return f"the program defines no function {name!r}"
-    params: Sequence[ast.arg] = function.args.args
-    if len(params) != count:
-        return f"{name} takes {len(params)} arguments, the plan gives {count}"
-    return None

@@ -73,12 +73,11 @@ unified-planning's PDDL reader otherwise (every found plan is still validated by
 
 @dataclass(frozen=True)
 class Demonstration:
-    """What one volunteer did: the log, the demonstrated segments and their kinds."""
+    """What one volunteer did: the log and the total time of the demonstrated segments."""
 
     volunteer: Volunteer
     log: str
     duration_s: float
-    segments: int
 
 
 @dataclass
@@ -142,8 +141,7 @@ def demonstrate(volunteer: Volunteer, folder: Path, rng: np.random.Generator) ->
         teacher.idle(float(rng.uniform(0.3, 1.0)))
     path = teacher.write(folder / f"volunteer_{volunteer.index}.jsonl")
     log = read_log(path)
-    parts = segments(log)
-    return Demonstration(volunteer, str(path), sum(s.t_stop - s.t_start for s in parts), len(parts))
+    return Demonstration(volunteer, str(path), sum(s.t_stop - s.t_start for s in segments(log)))
 
 
 def _perform(teacher: Any, action: Action) -> None:

@@ -76,19 +76,7 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
         outcomes = by_variant.get(variant.name, [])
         ablations[variant.name] = {"words": variant.words, **rates(outcomes)}
     non_atomic = _non_atomic(by_variant)
-    failures = [
-        {
-            "volunteer": o.volunteer,
-            "init": o.init,
-            "goal": o.goal,
-            "stage": _stage(o),
-            "reason": o.reason,
-            "failed_step": o.failed_step,
-            "plan": list(o.plan),
-        }
-        for o in main
-        if not o.executed
-    ]
+    failures = [{**o.to_json(), "stage": _stage(o)} for o in main if not o.executed]
     return {
         "format": "onedemo-study",
         "version": 1,
