@@ -112,3 +112,11 @@ def test_replaying_a_plan_agrees_with_unified_planning() -> None:
         replay_plan(task.domain, task.problem, (Step("fly", ("l1",)),)).reason
         == "step 1 (fly l1): no skill called 'fly'"
     )
+
+
+def test_the_driver_reports_a_translator_error_instead_of_raising() -> None:
+    task = make_task(DOMAIN, PROBLEM)
+    broken = replace(task, domain_pddl=task.domain_pddl.replace("(:action", "(:action (", 1))
+    result = get_planner("fast-downward-driver").solve(broken, timeout_s=30.0)
+    assert result.status == PlanStatus.ERROR
+    assert result.reason.startswith("Fast Downward's translator failed")

@@ -36,6 +36,16 @@ def test_a_quick_study_writes_a_consistent_report(tmp_path: Path, capsys: pytest
     assert len(report["failures"]) == round(overall["problems"] * (1 - overall["execution_success"]))
     for failure in report["failures"]:
         assert failure["reason"], failure  # every counted failure is explained
+        if failure["planned"] and not failure["executed_closed_loop"]:
+            assert failure["closed_loop_reason"], failure
+    # closed loop (frames re-measured before each skill) is measured for both variants
+    assert 0.0 <= overall["execution_success_closed_loop"] <= overall["planning_success"]
+    # no domain plans more than the reference model allows with the kinds of skill it was taught
+    for domain in report["domains"]:
+        assert domain["planning_success"] <= domain["ceiling"] <= domain["best_case"]
+        assert set(domain["reference_actions"]) <= {"pick", "place", "stack", "unstack"}
+    assert overall["planning_success"] <= overall["ceiling"] <= 1.0
+    assert overall["planner"] == "pyperplan (optimal)"
     # the non-atomic volunteer's world-frame skills, and the split that gives each part its frame
     assert report["non_atomic"]["split"]["plans_with_non_atomic_steps"] == 0
     assert (out / "report.md").read_text().startswith("# onedemo study")

@@ -1,4 +1,4 @@
-"""``onedemo study --out DIR [--volunteers N] [--seed S] [--jobs J] [--quick]``: the paper's campaign.
+"""``onedemo study --out DIR [--volunteers N] [--seed S] [--jobs J] [--quick] [--satisficing]``: the campaign.
 
 Runs :func:`onedemo.study.campaign.run_campaign` with a progress bar, prints the Table 4 analogue and the
 ablations, and writes ``DIR/report.json``, ``DIR/report.md``, ``DIR/volunteers.png``, ``DIR/ablations.png``
@@ -31,6 +31,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--jobs", type=int, default=2, metavar="J", help="worker processes (2)")
     parser.add_argument("--quick", action="store_true", help="3 volunteers, variants " + ", ".join(QUICK_VARIANTS))
     parser.add_argument("--planner", choices=sorted(PLANNERS), default=STUDY_PLANNER, help=f"planner ({STUDY_PLANNER})")
+    parser.add_argument(
+        "--satisficing", action="store_true", help="lama-first plans instead of optimal ones (A* with LM-cut)"
+    )
     parser.add_argument(
         "--variants", default=None, metavar="A,B", help="variants to run: " + ", ".join(v.name for v in VARIANTS)
     )
@@ -65,15 +68,21 @@ def run(args: argparse.Namespace) -> int:
             task = progress.add_task(name, total=total)
             return lambda: progress.advance(task)
 
-        result = run_campaign(n, args.seed, args.out / "logs", args.jobs, variants, args.planner, stage)
+        result = run_campaign(
+            n, args.seed, args.out / "logs", args.jobs, variants, args.planner, stage, optimal=not args.satisficing
+        )
     report = write_report(result, args.out)
     print_report(console, report)
+    stages = ", ".join(f"{name} {seconds:.0f} s" for name, seconds in result.seconds.items())
+    console.print(f"stages: {stages}")
     console.print(f"study done in {time.perf_counter() - started:.0f} s; report in {args.out / 'report.md'}")
     return 0
 
 
 def print_report(console: Console, report: dict[str, Any]) -> None:
     """The Table 4 analogue and the ablations in the terminal."""
+    from onedemo.study.report import percent
+
     o = report["overall"]
     table = Table(title=f"Table 4 analogue ({o['problems']} problems, method: {o['method']})")
     for column in (
@@ -86,9 +95,11 @@ def print_report(console: Console, report: dict[str, Any]) -> None:
         "unstack",
         "move",
         "time",
+        "ceiling",
         "planned",
         "valid",
-        "executed",
+        "open loop",
+        "closed loop",
     ):
         table.add_column(column, justify="right" if column not in ("style",) else "left")
     for d in report["domains"]:
@@ -103,24 +114,31 @@ def print_report(console: Console, report: dict[str, Any]) -> None:
             str(k["unstack"]),
             str(k["move"]),
             d["demonstration_time"],
+            f"{d['ceiling']:.0%}",
             f"{d['planning_success']:.0%}",
             f"{d['plan_valid']:.0%}",
             f"{d['execution_success']:.0%}",
+            percent(d["execution_success_closed_loop"], 0),
         )
     console.print(table)
     console.print(
-        f"overall: planned {o['planning_success']:.1%} (paper 93.5 %), valid {o['plan_valid']:.1%}, "
-        f"executed {o['execution_success']:.1%}"
+        f"overall: planned {o['planning_success']:.1%} (paper 93.5 %; ceiling {o['ceiling']:.1%}, best case on any "
+        f"arrangements {o['best_case']:.1%}), valid {o['plan_valid']:.1%}, executed {o['execution_success']:.1%} "
+        f"open loop, {percent(o['execution_success_closed_loop'])} closed loop"
     )
     for d in report["domains"]:
         for m in d["missing"]:
             console.print(f"  #{d['volunteer']} misses: {m}")
     ablations = Table(title="ablations on the same problems")
-    for column in ("variant", "planned", "valid", "executed"):
+    for column in ("variant", "planned", "valid", "open loop", "closed loop"):
         ablations.add_column(column, justify="left" if column == "variant" else "right")
     for name, a in report["ablations"].items():
         ablations.add_row(
-            name, f"{a['planning_success']:.1%}", f"{a['plan_valid']:.1%}", f"{a['execution_success']:.1%}"
+            name,
+            f"{a['planning_success']:.1%}",
+            f"{a['plan_valid']:.1%}",
+            f"{a['execution_success']:.1%}",
+            percent(a["execution_success_closed_loop"]),
         )
     console.print(ablations)
     h = report["hysteresis"]["spurious_flips"]

@@ -75,6 +75,18 @@ def assembled_domain(assembly: Assembly, init: SemanticNetwork, predicates: Pred
     return domain_from_skills(assembly.skills, predicates, classes=sorted({n.cls for n in init.nodes.values()}))
 
 
+def task_between(
+    domain: Domain, init: SemanticNetwork, goal: SemanticNetwork, goal_source: str, include_all: bool = False
+) -> PlanningTask:
+    """The task of reaching the grounded ``goal`` scene from the grounded ``init`` one in ``domain``.
+
+    Raises:
+        GoalError: The goal names objects the init scene does not have.
+    """
+    facts = goal_from_network(goal, init, domain, include_all, goal_source)
+    return make_task(domain, build_problem(domain, init, facts))
+
+
 def build_task(
     skills: Sequence[Skill],
     init: Scene,
@@ -92,9 +104,12 @@ def build_task(
     assembly = assemble(skills)
     init_network = scene_network(init, predicates)
     domain = assembled_domain(assembly, init_network, predicates)
-    facts: list[Fact] = []
     if goal is None and goal_facts is None:
         raise GoalError("--goal", 0, "expected a goal scene or goal facts, found neither")
+    if goal is not None and goal_facts is None:
+        task = task_between(domain, init_network, scene_network(goal, predicates), goal.source, include_all)
+        return task, assembly, init_network
+    facts: list[Fact] = []
     if goal is not None:
         facts += goal_from_network(scene_network(goal, predicates), init_network, domain, include_all, goal.source)
     problem = build_problem(domain, init_network, facts)

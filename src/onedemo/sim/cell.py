@@ -157,11 +157,12 @@ class Cell:
         slerp = Slerp([0.0, 1.0], Rotation.from_quat([start.quaternion, target.quaternion]))
         tau = np.arange(1, steps + 1) / steps
         s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
-        quats = slerp(s).as_quat()
+        positions = (1 - s)[:, None] * p0 + s[:, None] * p1
+        quats = slerp(s).as_quat()[:, [3, 0, 1, 2]]  # MuJoCo's order: w, x, y, z
+        pos, quat = self.data.mocap_pos, self.data.mocap_quat
         for i in range(steps):
-            self.data.mocap_pos[self._mocap] = (1 - s[i]) * p0 + s[i] * p1
-            x, y, z, w = quats[i]
-            self.data.mocap_quat[self._mocap] = (w, x, y, z)
+            pos[self._mocap] = positions[i]
+            quat[self._mocap] = quats[i]
             self._step()
 
     def close_gripper(self) -> str | None:
@@ -201,7 +202,11 @@ class Cell:
     # --- internals ------------------------------------------------------------------------------------
 
     def _run(self, seconds: float) -> None:
-        for _ in range(max(0, round(seconds / self.model.opt.timestep))):
+        steps = max(0, round(seconds / self.model.opt.timestep))
+        if not self.observers and steps:
+            mujoco.mj_step(self.model, self.data, nstep=steps)  # one call: no observer needs each step
+            return
+        for _ in range(steps):
             self._step()
 
     def _step(self) -> None:

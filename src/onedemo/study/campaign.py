@@ -11,7 +11,14 @@
    and validated there.
 5. **Execute.** The generated DRL program runs in the physics cell through the restricted interpreter, every
    step's preconditions and effects checked on the live network, and the final network is judged against the
-   goal (:func:`onedemo.sim.folder.simulate_folder`, the code of ``onedemo simulate``).
+   goal (:func:`onedemo.sim.folder.simulate_folder`, the code of ``onedemo simulate``). Each program runs
+   twice: *open loop*, exactly as written (every frame pose predicted at planning time), and *closed loop*,
+   each skill's frame poses read from the cell just before the skill runs, as a camera in the loop would
+   give them (``ExecutorConfig.live_frames``). Open loop accumulates the small placement errors of every
+   step; closed loop shows what remains when perception corrects them.
+
+Plans are optimal (A* with LM-cut) by default: on three cubes the search costs nothing next to starting the
+planner, and the shortest program is the one a user wants executed; ``optimal=False`` asks for ``lama-first``.
 
 Planner calls are keyed by their PDDL text and executions by their program and init scene, so identical work
 (a domain repeated across volunteers, an ablation that changes no PDDL) is done once. Unique jobs run in a
@@ -21,6 +28,7 @@ process pool of ``jobs`` workers; results are gathered in a fixed order, so a se
 from __future__ import annotations
 
 import tempfile
+import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -31,8 +39,12 @@ import numpy as np
 
 from onedemo.demo.log import DemoLog, read_log
 from onedemo.demo.segment import Segment, run_network, segments
+from onedemo.jsonfile import dumps
+from onedemo.planning.assembly import Assembly, assemble
 from onedemo.planning.folder import render_plan_folder
-from onedemo.planning.session import PlanReport, build_task, plan_task
+from onedemo.planning.pddl import Domain
+from onedemo.planning.session import PlanReport, assembled_domain, plan_task, task_between
+from onedemo.scene.files import Scene, scene_network
 from onedemo.scene.predicates import PredicateSet, default_predicates
 from onedemo.skill.conditions import PAPER, Method
 from onedemo.skill.extract import extract
@@ -54,11 +66,18 @@ class Variant:
     method: Method = PAPER
     split: bool = False
     hysteresis: bool = True
+    closed_loop: bool = False
 
 
 VARIANTS = (
-    Variant("paper", "the paper's method: effects Π+ and Π−, preconditions Π− ∪ ε_NoI(Π=), the Fig. 5 tree"),
-    Variant("split", "the paper's method, non-atomic segments split at the gripper events", split=True),
+    Variant(
+        "paper",
+        "the paper's method: effects Π+ and Π−, preconditions Π− ∪ ε_NoI(Π=), the Fig. 5 tree",
+        closed_loop=True,
+    ),
+    Variant(
+        "split", "the paper's method, non-atomic segments split at the gripper events", split=True, closed_loop=True
+    ),
     Variant("effects_plus_only", "effects from Π+ only (Alexandrova et al.)", Method(effects="plus_only")),
     Variant("pre_minus_only", "preconditions from Π− only (Liang et al.)", Method(preconditions="minus_only")),
     Variant("pre_all", "preconditions from all of Π_k", Method(preconditions="all")),
@@ -97,6 +116,8 @@ class Outcome:
     missing: tuple[str, ...] = ()
     failed_step: int | None = None
     plan: tuple[str, ...] = ()
+    executed_closed_loop: bool | None = None
+    closed_loop_reason: str = ""
 
     def to_json(self) -> dict[str, Any]:
         """The outcome as JSON."""
@@ -114,6 +135,8 @@ class Outcome:
             "missing": list(self.missing),
             "failed_step": self.failed_step,
             "plan": list(self.plan),
+            "executed_closed_loop": self.executed_closed_loop,
+            "closed_loop_reason": self.closed_loop_reason,
         }
 
 
@@ -128,6 +151,9 @@ class CampaignResult:
     flips: dict[str, int]
     variants: tuple[Variant, ...]
     counts: dict[str, int] = field(default_factory=dict)
+    seconds: dict[str, float] = field(default_factory=dict)
+    planner: str = STUDY_PLANNER
+    optimal: bool = True
 
 
 def demonstrate(volunteer: Volunteer, folder: Path, rng: np.random.Generator) -> Demonstration:
@@ -220,14 +246,25 @@ def _pool_map(fn: Callable[[T], R], items: Sequence[T], jobs: int, tick: Callabl
         _WORK.clear()
 
 
-def _demonstrate_job(args: tuple[Volunteer, Path, int]) -> Demonstration:
-    person, folder, seed = args
-    return demonstrate(person, folder, np.random.default_rng([seed, person.index]))
+def _demonstrate_job(
+    args: tuple[Volunteer, Path, int, tuple[Variant, ...]],
+) -> tuple[Demonstration, dict[str, list[Skill]], dict[str, int]]:
+    """One volunteer demonstrates; every variant learns from the log; the log's spurious flips are counted."""
+    person, folder, seed, variants = args
+    demonstration = demonstrate(person, folder, np.random.default_rng([seed, person.index]))
+    log = read_log(demonstration.log)
+    cache: dict[tuple[str, bool, bool], list[Segment]] = {}
+    skills = {v.name: learn(log, v, cache) for v in variants}
+    flips = {
+        "with_hysteresis": spurious_flips(log, default_predicates()),
+        "without_hysteresis": spurious_flips(log, default_predicates().without_hysteresis()),
+    }
+    return demonstration, skills, flips
 
 
-def _plan_job(args: tuple[Any, str]) -> tuple[Any, Any, Any]:
-    task, planner = args
-    return plan_task(task, planner, validator="replay")  # every plan is checked again in the reference model
+def _plan_job(args: tuple[Any, str, bool]) -> tuple[Any, Any, Any]:
+    task, planner, optimal = args
+    return plan_task(task, planner, optimal=optimal, validator="replay")  # checked again in the reference model
 
 
 def _reference_job(args: tuple[tuple[tuple[Skill, tuple[str, ...]], ...], Arrangement, Arrangement]) -> Any:
@@ -235,19 +272,30 @@ def _reference_job(args: tuple[tuple[tuple[Skill, tuple[str, ...]], ...], Arrang
     return check_plan(steps, init, goal)
 
 
-def _execute_job(args: tuple[dict[str, str], tuple[Skill, ...]]) -> tuple[bool, str, int | None]:
+Run = tuple[bool, str, int | None]
+"""Goal reached; why not; the step that failed."""
+
+
+def _execute_job(args: tuple[PlanReport, Scene, Scene, tuple[Skill, ...], bool]) -> tuple[Run, Run | None]:
+    """Writes the plan folder of ``onedemo plan`` and runs it open loop, then (when asked) closed loop."""
+    from onedemo.sim.executor import ExecutorConfig
     from onedemo.sim.folder import simulate_folder
 
-    files, skills = args
+    report, init, goal, skills, closed_loop = args
+    files = render_plan_folder(report, init, goal)
+    runs: list[Run] = []
     with tempfile.TemporaryDirectory(prefix="onedemo-study-") as tmp:
         for name, text in files.items():
             (Path(tmp) / name).write_text(text, encoding="utf-8")
-        result = simulate_folder(tmp, skills, images=False)
-    if result.reached:
-        return True, "", None
-    if not result.execution.ok:
-        return False, result.execution.reason, result.execution.failed_step
-    return False, "the program ran but the goal does not hold: " + " ".join(result.unmet), None
+        for live in (False, True) if closed_loop else (False,):
+            result = simulate_folder(tmp, skills, ExecutorConfig(live_frames=live), images=False)
+            if result.reached:
+                runs.append((True, "", None))
+            elif not result.execution.ok:
+                runs.append((False, result.execution.reason, result.execution.failed_step))
+            else:
+                runs.append((False, "the program ran but the goal does not hold: " + " ".join(result.unmet), None))
+    return runs[0], runs[1] if closed_loop else None
 
 
 def run_campaign(
@@ -258,6 +306,7 @@ def run_campaign(
     variants: Iterable[str] | None = None,
     planner: str = STUDY_PLANNER,
     progress: Callable[[str, int], Callable[[], None]] | None = None,
+    optimal: bool = True,
 ) -> CampaignResult:
     """Runs the whole campaign.
 
@@ -269,35 +318,30 @@ def run_campaign(
         variants: Names of the variants to run (all when ``None``).
         planner: The planner's registry name.
         progress: ``progress(stage, total)`` returns a callable ticked once per finished job.
+        optimal: Optimal plans (A* with LM-cut) rather than ``lama-first``.
 
     Returns:
-        The result.
+        The result (``seconds`` holds the wall time of each stage).
     """
+    clock = _Clock()
     rng = np.random.default_rng(seed)
     chosen = tuple(v for v in VARIANTS if variants is None or v.name in set(variants))
     tick_factory = progress or (lambda stage, total: lambda: None)
     volunteers = make_volunteers(n, rng)
     folder.mkdir(parents=True, exist_ok=True)
-    demonstrations = _pool_map(
+    learnt = _pool_map(
         _demonstrate_job,
-        [(person, folder, seed) for person in volunteers],
+        [(person, folder, seed, chosen) for person in volunteers],
         jobs,
-        tick_factory("demonstrating", len(volunteers)),
+        tick_factory("demonstrating, learning", len(volunteers)),
     )
-    logs = [read_log(d.log) for d in demonstrations]
-    flips = {
-        "with_hysteresis": sum(spurious_flips(log, default_predicates()) for log in logs),
-        "without_hysteresis": sum(spurious_flips(log, default_predicates().without_hysteresis()) for log in logs),
-    }
-    cache: dict[tuple[str, bool, bool], list[Segment]] = {}
-    skills = {
-        (v.name, d.volunteer.index): learn(log, v, cache)
-        for v in chosen
-        for d, log in zip(demonstrations, logs, strict=True)
-    }
+    demonstrations = [d for d, _, _ in learnt]
+    skills = {(v.name, d.volunteer.index): learnt_skills[v.name] for d, learnt_skills, _ in learnt for v in chosen}
+    flips = {key: sum(f[key] for _, _, f in learnt) for key in ("with_hysteresis", "without_hysteresis")}
     arrangements = [v.left for v in volunteers]
     scenes = [scene_of(a, source=f"arrangement_{i + 1}") for i, a in enumerate(arrangements)]
     problems = [(i, j) for i in range(n) for j in range(n) if i != j]
+    clock.lap("demonstrating, learning")
 
     # plan: one job per distinct (domain, problem) text
     pairs: list[tuple[Variant, int, int, int]] = [
@@ -307,23 +351,32 @@ def run_campaign(
     task_of: list[tuple[str, str]] = []
     assemblies: list[Any] = []
     inits: list[Any] = []
+    networks = [scene_network(scene, default_predicates()) for scene in scenes]
+    domains: dict[tuple[str, int], tuple[Assembly, Domain]] = {}
+    for name, volunteer in skills:
+        assembly = assemble(skills[(name, volunteer)])
+        domains[(name, volunteer)] = (assembly, assembled_domain(assembly, networks[0], default_predicates()))
     for variant, volunteer, i, j in pairs:
-        task, assembly, init_network = build_task(
-            skills[(variant.name, volunteer)], scenes[i], scenes[j], predicates=default_predicates()
-        )
+        assembly, domain = domains[(variant.name, volunteer)]
+        init_network = networks[i]
+        task = task_between(domain, init_network, networks[j], scenes[j].source)
         key = (task.domain_pddl, task.problem_pddl)
         tasks.setdefault(key, task)
         task_of.append(key)
         assemblies.append(assembly)
         inits.append(init_network)
     keys = sorted(tasks)
+    clock.lap("posing problems")
     planned = dict(
         zip(
             keys,
-            _pool_map(_plan_job, [(tasks[k], planner) for k in keys], jobs, tick_factory("planning", len(keys))),
+            _pool_map(
+                _plan_job, [(tasks[k], planner, optimal) for k in keys], jobs, tick_factory("planning", len(keys))
+            ),
             strict=True,
         )
     )
+    clock.lap("planning")
     outcomes: list[Outcome] = []
     reports: list[PlanReport | None] = []
     for (variant, volunteer, i, j), key, assembly, init_network in zip(pairs, task_of, assemblies, inits, strict=True):
@@ -348,7 +401,8 @@ def run_campaign(
     runs: dict[Any, Any] = {}
     check_of: list[Any] = []
     run_of: list[Any] = []
-    for (_, _, i, j), outcome, found in zip(pairs, outcomes, reports, strict=True):
+    texts: dict[int, str] = {}
+    for (variant, _, i, j), key, outcome, found in zip(pairs, task_of, outcomes, reports, strict=True):
         if found is None:
             check_of.append(None)
             run_of.append(None)
@@ -359,12 +413,15 @@ def run_campaign(
         ckey = (tuple(outcome.plan), tuple(classify(s).actions for s, _ in steps), i, j)
         checks.setdefault(ckey, (steps, arrangements[i], arrangements[j]))
         check_of.append(ckey)
-        files = render_plan_folder(report, scenes[i], scenes[j])
         used = tuple(sorted({by_name[s.skill] for s in report.result.steps}, key=lambda s: s.name))
-        rkey = (files["program.drl"], files["plan.json"], files["init.json"], files.get("goal.json", ""))
-        runs.setdefault(rkey, (files, used))
+        # the program is a function of the task (hence the plan), the two scenes and the used skills' records
+        records = tuple(texts.setdefault(id(skill), dumps(skill.to_json())) for skill in used)
+        rkey = (key, i, j, records)
+        previous = runs.get(rkey)
+        runs[rkey] = (report, scenes[i], scenes[j], used, variant.closed_loop or (previous is not None and previous[4]))
         run_of.append(rkey)
     check_keys = sorted(checks, key=repr)
+    clock.lap("classifying plans")
     checked = dict(
         zip(
             check_keys,
@@ -374,6 +431,7 @@ def run_campaign(
             strict=True,
         )
     )
+    clock.lap("checking plans")
     run_keys = sorted(runs)
     ran = dict(
         zip(
@@ -384,15 +442,39 @@ def run_campaign(
             strict=True,
         )
     )
+    clock.lap("executing in physics")
+    wanted = {v.name: v.closed_loop for v in chosen}
     for outcome, ckey, rkey in zip(outcomes, check_of, run_of, strict=True):
         if ckey is None:
+            outcome.executed_closed_loop = False if wanted[outcome.variant] else None
             continue
         check = checked[ckey]
         outcome.valid = check.valid
-        reached, reason, failed_step = ran[rkey]
+        (reached, reason, failed_step), closed = ran[rkey]
         outcome.executed = reached
         outcome.failed_step = failed_step
+        if wanted[outcome.variant] and closed is not None:
+            outcome.executed_closed_loop, outcome.closed_loop_reason = closed[0], closed[1]
         reasons = [r for r in (("" if check.valid else check.reason), reason) if r]
         outcome.reason = "; ".join(reasons)
-    counts = {"planner_calls": len(keys), "reference_checks": len(check_keys), "executions": len(run_keys)}
-    return CampaignResult(volunteers, demonstrations, skills, outcomes, flips, chosen, counts)
+    counts = {
+        "planner_calls": len(keys),
+        "reference_checks": len(check_keys),
+        "executions": len(run_keys) + sum(runs[k][4] for k in run_keys),
+    }
+    return CampaignResult(
+        volunteers, demonstrations, skills, outcomes, flips, chosen, counts, clock.seconds, planner, optimal
+    )
+
+
+class _Clock:
+    """Wall time per stage."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = {}
+        self._last = time.perf_counter()
+
+    def lap(self, stage: str) -> None:
+        now = time.perf_counter()
+        self.seconds[stage] = round(now - self._last, 2)
+        self._last = now

@@ -11,10 +11,12 @@ plan validator: a plan is valid when the reference model agrees it reaches the g
 
 from __future__ import annotations
 
+import functools
 import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from onedemo.names import pddl_name
 from onedemo.skill.model import Skill
@@ -124,13 +126,25 @@ class ReferenceCheck:
     actions: tuple[str, ...]
 
 
+@functools.lru_cache(maxsize=256)
+def parsed_reference_problem(init: Arrangement, goal: Arrangement) -> Any:
+    """The reference problem between two arrangements, read by unified-planning (once per pair and process)."""
+    import unified_planning.shortcuts as up
+    from unified_planning.io import PDDLReader
+
+    up.get_environment().credits_stream = None
+    with tempfile.TemporaryDirectory(prefix="onedemo-ref-") as tmp:
+        domain, problem = Path(tmp) / "domain.pddl", Path(tmp) / "problem.pddl"
+        domain.write_text(REFERENCE_DOMAIN)
+        problem.write_text(reference_problem(init, goal))
+        return PDDLReader().parse_problem(str(domain), str(problem))
+
+
 def check_plan(steps: Sequence[tuple[Skill, Sequence[str]]], init: Arrangement, goal: Arrangement) -> ReferenceCheck:
     """Translates a learned plan (skills with original object names) and validates it in the reference model."""
     import unified_planning.shortcuts as up
-    from unified_planning.io import PDDLReader
     from unified_planning.plans import ActionInstance, SequentialPlan
 
-    up.get_environment().credits_stream = None
     translated: list[tuple[str, tuple[str, ...]]] = []
     for number, (skill, args) in enumerate(steps, start=1):
         kind = classify(skill)
@@ -139,11 +153,7 @@ def check_plan(steps: Sequence[tuple[Skill, Sequence[str]]], init: Arrangement, 
         bound = {p.var: a for p, a in zip(skill.parameters, args, strict=True)}
         translated += [(verb, tuple(bound[v] for v in params)) for verb, params in kind.actions]
     text = tuple(f"({verb} {' '.join(pddl_name(a) for a in args)})" for verb, args in translated)
-    with tempfile.TemporaryDirectory(prefix="onedemo-ref-") as tmp:
-        domain, problem = Path(tmp) / "domain.pddl", Path(tmp) / "problem.pddl"
-        domain.write_text(REFERENCE_DOMAIN)
-        problem.write_text(reference_problem(init, goal))
-        parsed = PDDLReader().parse_problem(str(domain), str(problem))
+    parsed = parsed_reference_problem(init, goal)
     objects = {o.name: o for o in parsed.all_objects}
     plan = SequentialPlan(
         [ActionInstance(parsed.action(verb), [objects[pddl_name(a)] for a in args]) for verb, args in translated]

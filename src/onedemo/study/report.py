@@ -4,7 +4,12 @@ Rates are fractions in [0, 1] of all problems posed to a domain (``plan_valid`` 
 fractions of all problems too, not of the solved ones). The headline ("overall") is the paper's method; the
 other variants are the ablations. A failure is explained by the domain (volunteer), the problem (init and
 goal arrangement), and the reason: the missing-skill diagnosis when no plan was found, the reference model's
-objection when the plan is invalid, or the step and fact at which execution failed.
+objection when the plan is invalid, or the step and fact at which execution failed. Execution is measured
+open loop (the program as written) and closed loop (each skill's frames re-measured before it runs).
+
+Each domain also gets its *ceiling* (:mod:`onedemo.study.ceiling`): the fraction of its problems the
+reference model can solve with the kinds of action its skills provide, the most any planner could find with
+them; and, when that is below one, the *best case* over every choice of N distinct arrangements of the cell.
 """
 
 from __future__ import annotations
@@ -21,9 +26,10 @@ import matplotlib.pyplot as plt
 
 from onedemo.jsonfile import dumps, write_atomic
 from onedemo.study.campaign import CampaignResult, Outcome
+from onedemo.study.ceiling import best_case, ceiling
 from onedemo.study.reference import KINDS, classify
 
-MEASURES = ("planning_success", "plan_valid", "execution_success")
+MEASURES = ("planning_success", "plan_valid", "execution_success", "execution_success_closed_loop")
 HEADLINE = "paper"
 
 
@@ -35,7 +41,19 @@ def rates(outcomes: Sequence[Outcome]) -> dict[str, Any]:
         "planning_success": sum(o.planned for o in outcomes) / n if n else 0.0,
         "plan_valid": sum(o.valid for o in outcomes) / n if n else 0.0,
         "execution_success": sum(o.executed for o in outcomes) / n if n else 0.0,
+        "execution_success_closed_loop": (
+            None
+            if any(o.executed_closed_loop is None for o in outcomes)
+            else sum(bool(o.executed_closed_loop) for o in outcomes) / n
+            if n
+            else 0.0
+        ),
     }
+
+
+def percent(rate: float | None, digits: int = 1) -> str:
+    """A rate as a percentage, ``n/a`` when it was not measured."""
+    return "n/a" if rate is None else f"{rate:.{digits}%}"
 
 
 def mmss(seconds: float) -> str:
@@ -51,12 +69,21 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
         by_variant.setdefault(outcome.variant, []).append(outcome)
     headline = HEADLINE if HEADLINE in by_variant else result.variants[0].name
     main = by_variant[headline]
+    arrangements = [v.left for v in result.volunteers]
+    cubes = sorted(c for _, stack in arrangements[0].stacks for c in stack)
+    spots = [s for s, _ in arrangements[0].stacks]
     domains = []
+    best_cases = []
     for demo in result.demonstrations:
         index = demo.volunteer.index
         mine = [o for o in main if o.volunteer == index]
         skills = result.skills[(headline, index)]
         kinds = Counter(classify(s).kind for s in skills)
+        verbs = sorted({verb for s in skills for verb, _ in classify(s).actions})
+        top = ceiling(arrangements, verbs)
+        n = len(arrangements)
+        best = n * n - n if top == 1.0 else best_case(n, verbs, cubes, spots)
+        best_cases.append(best)
         missing = sorted({m for o in mine for m in o.missing})
         domains.append(
             {
@@ -69,6 +96,9 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
                 **{k: v for k, v in rates(mine).items() if k != "problems"},
                 "problems": len(mine),
                 "missing": missing,
+                "reference_actions": verbs,
+                "ceiling": top,
+                "best_case": best / (n * n - n),
             }
         )
     ablations = {}
@@ -77,10 +107,17 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
         ablations[variant.name] = {"words": variant.words, **rates(outcomes)}
     non_atomic = _non_atomic(by_variant)
     failures = [{**o.to_json(), "stage": _stage(o)} for o in main if not o.executed]
+    overall_best = sum(best_cases) / len(main) if main else 0.0
     return {
         "format": "onedemo-study",
         "version": 1,
-        "overall": {"method": headline, **rates(main)},
+        "overall": {
+            "method": headline,
+            "planner": f"{result.planner} ({'optimal' if result.optimal else 'satisficing'})",
+            **rates(main),
+            "ceiling": sum(d["ceiling"] * d["problems"] for d in domains) / len(main) if main else 0.0,
+            "best_case": overall_best,
+        },
         "domains": domains,
         "ablations": ablations,
         "hysteresis": {"spurious_flips": dict(result.flips), "window_s": 0.5},
@@ -109,6 +146,7 @@ def _non_atomic(by_variant: dict[str, list[Outcome]]) -> dict[str, Any]:
             "plans_with_non_atomic_steps": len(with_moves),
             "executed": sum(o.executed for o in with_moves),
             "execution_success": sum(o.executed for o in with_moves) / len(with_moves) if with_moves else None,
+            "executed_closed_loop": sum(bool(o.executed_closed_loop) for o in with_moves),
         }
     return out
 
@@ -120,25 +158,45 @@ def format_markdown(report: dict[str, Any]) -> str:
         "# onedemo study: the paper's validation campaign (section 4, Table 4)",
         "",
         f"{len(report['domains'])} simulated volunteers, {o['problems']} problems (every domain against every "
-        f"init/goal pair of arrangements). Method: {o['method']}.",
+        f"init/goal pair of arrangements). Method: {o['method']}. Planner: {o['planner']}.",
         "",
-        f"- planning success: **{o['planning_success']:.1%}** (the paper: 93.5 %)",
+        f"- planning success: **{o['planning_success']:.1%}** (the paper: 93.5 %; the most these domains could "
+        f"plan on these arrangements: {o['ceiling']:.1%}; on any {len(report['domains'])} distinct arrangements of "
+        f"the cell: {o['best_case']:.1%})",
         f"- plan valid in the independent reference model: **{o['plan_valid']:.1%}**",
-        f"- execution success in the physics cell: **{o['execution_success']:.1%}**",
+        "- execution success in the physics cell, open loop (the program as written): "
+        f"**{o['execution_success']:.1%}**",
+        f"- execution success, closed loop (each skill's frames re-measured before it runs): "
+        f"**{percent(o['execution_success_closed_loop'])}**",
         "",
         "## Table 4 analogue",
         "",
-        "| volunteer | style | skills | pick | place | stack | unstack | move | other | time | planned | valid "
-        "| executed |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| volunteer | style | skills | pick | place | stack | unstack | move | other | time | ceiling | planned "
+        "| valid | executed (open loop) | executed (closed loop) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for d in report["domains"]:
         k = d["kinds"]
         lines.append(
             f"| #{d['volunteer']} | {d['style']} | {d['skills']} | {k['pick']} | {k['place']} | {k['stack']} | "
-            f"{k['unstack']} | {k['move']} | {k['other']} | {d['demonstration_time']} | {d['planning_success']:.0%} | "
-            f"{d['plan_valid']:.0%} | {d['execution_success']:.0%} |"
+            f"{k['unstack']} | {k['move']} | {k['other']} | {d['demonstration_time']} | {d['ceiling']:.0%} | "
+            f"{d['planning_success']:.0%} | {d['plan_valid']:.0%} | {d['execution_success']:.0%} | "
+            f"{percent(d['execution_success_closed_loop'], 0)} |"
         )
+    lines += [
+        "",
+        "*Ceiling*: the share of the domain's problems that the reference model solves with the kinds of action "
+        "the domain's skills provide (its reference actions), i.e. the most any planner could find with them.",
+        "",
+    ]
+    for d in report["domains"]:
+        if d["ceiling"] < 1.0:
+            lines.append(
+                f"- #{d['volunteer']} has only {', '.join(d['reference_actions']) or 'no actions'}: {d['ceiling']:.0%} "
+                f"of its problems here, and at most {d['best_case']:.1%} over any choice of "
+                f"{len(report['domains'])} distinct arrangements of the cell (an exact 0–1 program over every "
+                "arrangement)."
+            )
     lines += ["", "Missing skills (diagnosis of the problems without a plan):", ""]
     for d in report["domains"]:
         for m in d["missing"]:
@@ -149,13 +207,13 @@ def format_markdown(report: dict[str, Any]) -> str:
         "",
         "## Ablations (the paper's Table 2, measured on the same problems)",
         "",
-        "| variant | what | planned | valid | executed |",
-        "|---|---|---|---|---|",
+        "| variant | what | planned | valid | executed (open loop) | executed (closed loop) |",
+        "|---|---|---|---|---|---|",
     ]
     for name, a in report["ablations"].items():
         lines.append(
             f"| {name} | {a['words']} | {a['planning_success']:.1%} | {a['plan_valid']:.1%} | "
-            f"{a['execution_success']:.1%} |"
+            f"{a['execution_success']:.1%} | {percent(a['execution_success_closed_loop'])} |"
         )
     h = report["hysteresis"]["spurious_flips"]
     lines += [
@@ -171,7 +229,7 @@ def format_markdown(report: dict[str, Any]) -> str:
         rate = "n/a" if n["execution_success"] is None else f"{n['execution_success']:.1%}"
         lines.append(
             f"- {name}: {n['plans_with_non_atomic_steps']} of {n['plans']} plans use a non-atomic skill; "
-            f"{n['executed']} of them execute ({rate})."
+            f"{n['executed']} of them execute open loop ({rate}), {n['executed_closed_loop']} closed loop."
         )
     lines += [
         "",
@@ -185,9 +243,13 @@ def format_markdown(report: dict[str, Any]) -> str:
     lines += [f"- {a['index']}: {a['arrangement']}" for a in report["arrangements"]]
     lines += ["", f"## Every failure of the {o['method']} method ({len(report['failures'])})", ""]
     if report["failures"]:
-        lines += ["| domain | init | goal | stage | why |", "|---|---|---|---|---|"]
+        lines += [
+            "| domain | init | goal | stage | why | closed loop |",
+            "|---|---|---|---|---|---|",
+        ]
         for f in report["failures"]:
-            lines.append(f"| #{f['volunteer']} | {f['init']} | {f['goal']} | {f['stage']} | {f['reason']} |")
+            closed = "reached the goal" if f["executed_closed_loop"] else f["closed_loop_reason"] or "—"
+            lines.append(f"| #{f['volunteer']} | {f['init']} | {f['goal']} | {f['stage']} | {f['reason']} | {closed} |")
     else:
         lines.append("none")
     lines += ["", "![per volunteer](volunteers.png)", "", "![ablations](ablations.png)", ""]
@@ -196,19 +258,24 @@ def format_markdown(report: dict[str, Any]) -> str:
 
 def plot(report: dict[str, Any], folder: Path) -> list[Path]:
     """Bar charts: per volunteer for the three measures, and the ablations."""
-    labels = {"planning_success": "planned", "plan_valid": "valid", "execution_success": "executed"}
+    labels = {
+        "planning_success": "planned",
+        "plan_valid": "valid",
+        "execution_success": "executed (open loop)",
+        "execution_success_closed_loop": "executed (closed loop)",
+    }
     written = []
     fig, ax = plt.subplots(figsize=(9, 4))
     domains = report["domains"]
-    width = 0.27
+    width = 0.2
     for k, measure in enumerate(MEASURES):
-        xs = [i + (k - 1) * width for i in range(len(domains))]
-        ax.bar(xs, [100 * d[measure] for d in domains], width, label=labels[measure])
+        xs = [i + (k - 1.5) * width for i in range(len(domains))]
+        ax.bar(xs, [100 * (d[measure] or 0.0) for d in domains], width, label=labels[measure])
     ax.set_xticks(range(len(domains)), [f"#{d['volunteer']}\n{d['style']}" for d in domains], fontsize=8)
     ax.set_ylabel("% of problems")
     ax.set_ylim(0, 120)
     ax.set_title(f"Success per volunteer ({report['overall']['method']} method)")
-    ax.legend(loc="upper center", ncol=3, frameon=False)
+    ax.legend(loc="upper center", ncol=4, frameon=False, fontsize=8)
     fig.tight_layout()
     written.append(folder / "volunteers.png")
     fig.savefig(written[-1], dpi=110)
@@ -216,13 +283,13 @@ def plot(report: dict[str, Any], folder: Path) -> list[Path]:
     fig, ax = plt.subplots(figsize=(10, 4))
     names = list(report["ablations"])
     for k, measure in enumerate(MEASURES):
-        xs = [i + (k - 1) * width for i in range(len(names))]
-        ax.bar(xs, [100 * report["ablations"][n][measure] for n in names], width, label=labels[measure])
+        xs = [i + (k - 1.5) * width for i in range(len(names))]
+        ax.bar(xs, [100 * (report["ablations"][n][measure] or 0.0) for n in names], width, label=labels[measure])
     ax.set_xticks(range(len(names)), [n.replace("_", "\n") for n in names], fontsize=8)
     ax.set_ylabel("% of problems")
     ax.set_ylim(0, 120)
     ax.set_title("Ablations on the same problems")
-    ax.legend(loc="upper center", ncol=3, frameon=False)
+    ax.legend(loc="upper center", ncol=4, frameon=False, fontsize=8)
     fig.tight_layout()
     written.append(folder / "ablations.png")
     fig.savefig(written[-1], dpi=110)
