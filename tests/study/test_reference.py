@@ -45,7 +45,15 @@ def test_the_reference_model_accepts_a_correct_plan_and_rejects_a_wrong_one(pape
     assert good.actions == ("(unstack green yellow)", "(place green spot_3)")
     bad = check_plan([(pick, ("gripper", "yellow", "spot_1")), (place, ("gripper", "yellow", "spot_3"))], init, goal)
     assert not bad.valid
-    assert "reference model rejects" in bad.reason
+    # yellow carries green: the reference model names the step and the fact
+    assert bad.reason == (
+        "the reference model rejects the plan: step 1 (pick_cube_from_spot gripper yellow spot_1) as reference "
+        "pick(yellow, spot_1): clear(yellow) does not hold"
+    )
+    short = check_plan([(unstack, ("gripper", "green", "yellow"))], init, goal)
+    assert short.reason == "the reference model rejects the plan: after the last step the reference goal " + (
+        "at(green, spot_3) does not hold"
+    )
 
 
 def test_the_reference_problem_is_built_from_the_arrangements_alone() -> None:

@@ -146,12 +146,14 @@ def check_plan(steps: Sequence[tuple[Skill, Sequence[str]]], init: Arrangement, 
     from unified_planning.plans import ActionInstance, SequentialPlan
 
     translated: list[tuple[str, tuple[str, ...]]] = []
+    owners: list[tuple[int, str]] = []
     for number, (skill, args) in enumerate(steps, start=1):
         kind = classify(skill)
         if kind.kind == "other":
             return ReferenceCheck(False, f"step {number}: {skill.name} has no meaning in the reference model", ())
         bound = {p.var: a for p, a in zip(skill.parameters, args, strict=True)}
         translated += [(verb, tuple(bound[v] for v in params)) for verb, params in kind.actions]
+        owners += [(number, f"{skill.name} {' '.join(args)}")] * len(kind.actions)
     text = tuple(f"({verb} {' '.join(pddl_name(a) for a in args)})" for verb, args in translated)
     parsed = parsed_reference_problem(init, goal)
     objects = {o.name: o for o in parsed.all_objects}
@@ -161,5 +163,28 @@ def check_plan(steps: Sequence[tuple[Skill, Sequence[str]]], init: Arrangement, 
     with up.PlanValidator(problem_kind=parsed.kind) as validator:
         result = validator.validate(parsed, plan)
     valid = result.status.name == "VALID"
-    reason = "" if valid else f"the reference model rejects the plan: {result.reason or result.status.name}"
+    reason = "" if valid else "the reference model rejects the plan: " + _why(parsed, plan, owners)
     return ReferenceCheck(valid, reason, text)
+
+
+def _why(problem: Any, plan: Any, owners: Sequence[tuple[int, str]]) -> str:
+    """Why the reference model rejects a plan, by unified-planning's sequential simulator, step by step.
+
+    Names the learned step whose reference action cannot be applied and the conditions that fail, or the
+    goal facts the plan leaves unmet.
+    """
+    from unified_planning.engines.sequential_simulator import UPSequentialSimulator
+
+    simulator = UPSequentialSimulator(problem)
+    state = simulator.get_initial_state()
+    for action, (number, name) in zip(plan.actions, owners, strict=True):
+        unmet, _ = simulator.get_unsatisfied_conditions(state, action)
+        if unmet:
+            facts = " ".join(sorted(str(c) for c in unmet))
+            return f"step {number} ({name}) as reference {action}: {facts} does not hold"
+        state = simulator.apply(state, action)
+    unmet_goals = []
+    for goal in simulator.get_unsatisfied_goals(state):
+        atoms = goal.args if goal.is_and() else (goal,)
+        unmet_goals += [str(a) for a in atoms if a.is_fluent_exp() and not state.get_value(a).bool_constant_value()]
+    return f"after the last step the reference goal {' '.join(sorted(unmet_goals))} does not hold"
