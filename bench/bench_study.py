@@ -1,0 +1,106 @@
+"""The campaign's costs: Fast Downward per task two ways, and (with ``--full``) the whole study by stage.
+
+1. **Planner calls.** The campaign's tasks (every domain of a few seeded volunteers against every problem) are
+   solved by ``fast-downward-driver`` — Fast Downward's translator in this process, then its search binary —
+   and, as the reference in the same run, by Fast Downward's own driver script in a subprocess (one Python
+   start for the driver and one for the translator per task), both A* with LM-cut. The table gives the mean
+   time per task and the ratio; the plans must agree in length.
+2. **The whole study** (``--full``): ``run_campaign(8, seed 0, jobs 2)`` with the wall time of every stage.
+
+Run: ``.venv/bin/python bench/bench_study.py [--volunteers 3] [--full]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.resources
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from onedemo.planning.assembly import assemble
+from onedemo.planning.planners import get_planner
+from onedemo.planning.session import assembled_domain, task_between
+from onedemo.planning.task import PlanningTask
+from onedemo.scene.files import scene_network
+from onedemo.scene.predicates import default_predicates
+from onedemo.study.arrangement import scene_of
+from onedemo.study.campaign import VARIANTS, _demonstrate_job, run_campaign
+from onedemo.study.volunteers import make_volunteers
+
+
+def campaign_tasks(n: int, folder: Path) -> list[PlanningTask]:
+    """Every domain of ``n`` volunteers (the paper's method) against every problem of their arrangements."""
+    volunteers = make_volunteers(n, np.random.default_rng(0))
+    scenes = [scene_of(v.left) for v in volunteers]
+    networks = [scene_network(s, default_predicates()) for s in scenes]
+    tasks = []
+    for person in volunteers:
+        _, skills, _ = _demonstrate_job((person, folder, 0, (VARIANTS[0],)))
+        assembly = assemble(skills[VARIANTS[0].name])
+        domain = assembled_domain(assembly, networks[0], default_predicates())
+        tasks += [
+            task_between(domain, networks[i], networks[j], scenes[j].source)
+            for i in range(n)
+            for j in range(n)
+            if i != j
+        ]
+    return tasks
+
+
+def driver_script(task: PlanningTask) -> int:
+    """Plan length from Fast Downward's own driver run as a script (the reference); -1 without a plan."""
+    driver = importlib.resources.files("up_fast_downward").joinpath("downward/fast-downward.py")
+    with tempfile.TemporaryDirectory(prefix="bench-fd-") as tmp:
+        folder = Path(tmp)
+        (folder / "domain.pddl").write_text(task.domain_pddl)
+        (folder / "problem.pddl").write_text(task.problem_pddl)
+        cmd = [sys.executable, str(driver), "domain.pddl", "problem.pddl", "--search", "astar(lmcut())"]
+        subprocess.run(cmd, cwd=folder, capture_output=True, check=False)
+        plan = folder / "sas_plan"
+        if not plan.exists():
+            return -1
+        return sum(line.startswith("(") for line in plan.read_text().splitlines())
+
+
+def main() -> None:
+    """Prints the tables."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--volunteers", type=int, default=3)
+    parser.add_argument("--full", action="store_true", help="also run the whole study (about 4 minutes)")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory(prefix="bench-study-") as tmp:
+        tasks = campaign_tasks(args.volunteers, Path(tmp))
+        planner = get_planner("fast-downward-driver")
+        planner.solve(tasks[0], 60.0, optimal=True)  # imports the translator once, outside the timing
+        start = time.perf_counter()
+        ours = [len(planner.solve(t, 60.0, optimal=True).steps) or -1 for t in tasks]
+        in_process = (time.perf_counter() - start) / len(tasks)
+        start = time.perf_counter()
+        reference = [driver_script(t) for t in tasks]
+        script = (time.perf_counter() - start) / len(tasks)
+        if ours != reference:
+            raise SystemExit("the two ways of running Fast Downward disagree on plan lengths")
+        print(f"{len(tasks)} campaign tasks, A* with LM-cut, same plan lengths both ways")
+        print("| way | ms per task |")
+        print("|---|---|")
+        print(f"| translator in process + search binary | {1000 * in_process:.1f} |")
+        print(f"| Fast Downward's driver script (reference) | {1000 * script:.1f} |")
+        print(f"speed-up: {script / in_process:.1f}x")
+        if args.full:
+            start = time.perf_counter()
+            result = run_campaign(8, 0, Path(tmp) / "logs", jobs=2)
+            total = time.perf_counter() - start
+            print("| stage | s |")
+            print("|---|---|")
+            for stage, seconds in result.seconds.items():
+                print(f"| {stage} | {seconds:.0f} |")
+            print(f"| whole study (8 volunteers, 448 problems, {len(result.variants)} variants) | {total:.0f} |")
+
+
+if __name__ == "__main__":
+    main()
