@@ -106,3 +106,17 @@ def test_demo_teaches_learns_plans_and_executes_end_to_end(tmp_path: Path, capsy
     assert final.holds("is_stacked_on", "yellow", "red")
     assert final.holds("is_stacked_on", "red", "green")
     assert final.holds("is_occupying_spot", "green", "spot_3")
+
+
+def test_a_tower_moved_after_planning_is_still_taken_apart_in_closed_loop(
+    plan_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = _copy(plan_dir, tmp_path)
+    data = json.loads((folder / "init.json").read_text())
+    for name in ("yellow", "red", "green"):  # someone pushed the tower 3.8 cm along x; it still stands on spot_2
+        data["poses"][name][0] += 0.038
+    (folder / "init.json").write_text(json.dumps(data))
+    assert main(["simulate", str(folder), "--no-images"]) == 1  # the program's predicted poses miss the cubes
+    assert "is_holding" in capsys.readouterr().out
+    assert main(["simulate", str(folder), "--no-images", "--closed-loop"]) == 0
+    assert "goal reached" in capsys.readouterr().out

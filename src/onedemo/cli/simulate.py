@@ -1,7 +1,9 @@
-"""``onedemo simulate DIR [--library LIB]``: execute a planned program in the physics cell and check the goal.
+"""``onedemo simulate DIR [--library LIB] [--closed-loop]``: execute a planned program in the cell, check the goal.
 
 A thin layer over :func:`onedemo.sim.folder.simulate_folder`: prints every step with its checks, the goal
-verdict and the files written. Exit 0 when every step passed its checks and the goal holds, 1 when not (the
+verdict and the files written. ``--closed-loop`` gives each skill its frame objects' poses as measured in the
+cell just before it runs, instead of the poses the program predicted at planning time (a camera in the loop).
+Exit 0 when every step passed its checks and the goal holds, 1 when not (the
 failed step and fact are printed), 2 on bad input.
 """
 
@@ -27,15 +29,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--library", type=Path, metavar="LIB", help="skill library (default: the conditions written in program.drl)"
     )
     parser.add_argument("--no-images", action="store_true", help="do not render start.png and end.png")
+    parser.add_argument(
+        "--closed-loop",
+        action="store_true",
+        help="re-measure each skill's frame objects in the cell before it runs (default: the program's poses)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     """Simulates the folder and prints the report."""
+    from onedemo.sim.executor import ExecutorConfig
     from onedemo.sim.folder import simulate_folder
 
     console = Console(highlight=False, soft_wrap=True)
     skills = load_library(args.library).skills if args.library is not None else None
-    result = simulate_folder(args.folder, skills, images=not args.no_images)
+    config = ExecutorConfig(live_frames=args.closed_loop)
+    result = simulate_folder(args.folder, skills, config, images=not args.no_images)
     print_result(console, result, args.folder)
     return 0 if result.reached else 1
 

@@ -31,6 +31,8 @@ from onedemo.study.reference import KINDS, classify
 
 MEASURES = ("planning_success", "plan_valid", "execution_success", "execution_success_closed_loop")
 HEADLINE = "paper"
+PAPER_PLANNING_SUCCESS = 0.935
+"""The paper's overall planning success (section 4, Table 4)."""
 
 
 def rates(outcomes: Sequence[Outcome]) -> dict[str, Any]:
@@ -197,6 +199,14 @@ def format_markdown(report: dict[str, Any]) -> str:
                 f"{len(report['domains'])} distinct arrangements of the cell (an exact 0–1 program over every "
                 "arrangement)."
             )
+    if o["best_case"] < PAPER_PLANNING_SUCCESS:
+        lines += [
+            "",
+            f"No choice of {len(report['domains'])} distinct arrangements of this cell lets domains of these kinds "
+            f"plan the paper's {PAPER_PLANNING_SUCCESS:.1%}: with each domain at its own best case, they plan at most "
+            f"{o['best_case']:.1%} of the {o['problems']} problems. (The paper's figure has its domain without "
+            "unstacking at 48 %.)",
+        ]
     lines += ["", "Missing skills (diagnosis of the problems without a plan):", ""]
     for d in report["domains"]:
         for m in d["missing"]:
