@@ -4,6 +4,7 @@ from pathlib import Path
 import pytest
 
 from onedemo.cli import main
+from onedemo.study.report import format_markdown
 
 
 @pytest.mark.slow
@@ -49,6 +50,8 @@ def test_a_quick_study_writes_a_consistent_report(tmp_path: Path, capsys: pytest
     # the non-atomic volunteer's world-frame skills, and the split that gives each part its frame
     assert report["non_atomic"]["split"]["plans_with_non_atomic_steps"] == 0
     assert (out / "report.md").read_text().startswith("# onedemo study")
+    # report.md is a function of report.json alone: rendering the reloaded JSON gives the same bytes
+    assert format_markdown(report) == (out / "report.md").read_text()
     assert (out / "volunteers.png").read_bytes().startswith(b"\x89PNG")
     assert (out / "ablations.png").read_bytes().startswith(b"\x89PNG")
     assert "Table 4 analogue" in capsys.readouterr().out

@@ -81,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
 
 def print_report(console: Console, report: dict[str, Any]) -> None:
     """The Table 4 analogue and the ablations in the terminal."""
-    from onedemo.study.report import percent
+    from onedemo.study.report import ablation_names, percent
 
     o = report["overall"]
     table = Table(title=f"Table 4 analogue ({o['problems']} problems, method: {o['method']})")
@@ -132,7 +132,8 @@ def print_report(console: Console, report: dict[str, Any]) -> None:
     ablations = Table(title="ablations on the same problems")
     for column in ("variant", "planned", "valid", "open loop", "closed loop"):
         ablations.add_column(column, justify="left" if column == "variant" else "right")
-    for name, a in report["ablations"].items():
+    for name in ablation_names(report):
+        a = report["ablations"][name]
         ablations.add_row(
             name,
             f"{a['planning_success']:.1%}",

@@ -25,7 +25,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from onedemo.jsonfile import dumps, write_atomic
-from onedemo.study.campaign import CampaignResult, Outcome
+from onedemo.study.campaign import VARIANTS, CampaignResult, Outcome
 from onedemo.study.ceiling import best_case, ceiling
 from onedemo.study.reference import KINDS, classify
 
@@ -51,6 +51,12 @@ def rates(outcomes: Sequence[Outcome]) -> dict[str, Any]:
             else 0.0
         ),
     }
+
+
+def ablation_names(report: dict[str, Any]) -> list[str]:
+    """The report's variants in the campaign's order (JSON sorts them by name)."""
+    order = [v.name for v in VARIANTS]
+    return sorted(report["ablations"], key=lambda n: (order.index(n) if n in order else len(order), n))
 
 
 def percent(rate: float | None, digits: int = 1) -> str:
@@ -220,7 +226,8 @@ def format_markdown(report: dict[str, Any]) -> str:
         "| variant | what | planned | valid | executed (open loop) | executed (closed loop) |",
         "|---|---|---|---|---|---|",
     ]
-    for name, a in report["ablations"].items():
+    for name in ablation_names(report):
+        a = report["ablations"][name]
         lines.append(
             f"| {name} | {a['words']} | {a['planning_success']:.1%} | {a['plan_valid']:.1%} | "
             f"{a['execution_success']:.1%} | {percent(a['execution_success_closed_loop'])} |"
@@ -291,7 +298,7 @@ def plot(report: dict[str, Any], folder: Path) -> list[Path]:
     fig.savefig(written[-1], dpi=110)
     plt.close(fig)
     fig, ax = plt.subplots(figsize=(10, 4))
-    names = list(report["ablations"])
+    names = ablation_names(report)
     for k, measure in enumerate(MEASURES):
         xs = [i + (k - 1.5) * width for i in range(len(names))]
         ax.bar(xs, [100 * (report["ablations"][n][measure] or 0.0) for n in names], width, label=labels[measure])
