@@ -39,6 +39,8 @@ def test_a_quick_study_writes_a_consistent_report(tmp_path: Path, capsys: pytest
         assert failure["reason"], failure  # every counted failure is explained
         if failure["planned"] and not failure["executed_closed_loop"]:
             assert failure["closed_loop_reason"], failure
+        if not failure["planned"]:  # the learned domain misses only what the reference model misses too
+            assert failure["reference"].startswith("the reference model agrees: without unstack"), failure
     # closed loop (frames re-measured before each skill) is measured for both variants
     assert 0.0 <= overall["execution_success_closed_loop"] <= overall["planning_success"]
     # no domain plans more than the reference model allows with the kinds of skill it was taught

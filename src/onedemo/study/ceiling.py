@@ -24,6 +24,9 @@ import numpy as np
 
 from onedemo.study.arrangement import Arrangement, arrangement_from
 
+REFERENCE_VERBS = ("pick", "place", "stack", "unstack")
+"""The reference model's four actions."""
+
 
 def all_arrangements(cubes: Sequence[str], spots: Sequence[str]) -> list[Arrangement]:
     """Every arrangement of the cubes in stacks on the spots, sorted."""

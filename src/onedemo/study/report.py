@@ -25,8 +25,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from onedemo.jsonfile import dumps, write_atomic
+from onedemo.study.arrangement import Arrangement
 from onedemo.study.campaign import VARIANTS, CampaignResult, Outcome
-from onedemo.study.ceiling import best_case, ceiling
+from onedemo.study.ceiling import REFERENCE_VERBS, best_case, ceiling, reachable
 from onedemo.study.reference import KINDS, classify
 
 MEASURES = ("planning_success", "plan_valid", "execution_success", "execution_success_closed_loop")
@@ -82,6 +83,7 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
     spots = [s for s, _ in arrangements[0].stacks]
     domains = []
     best_cases = []
+    taught: dict[int, list[str]] = {}
     for demo in result.demonstrations:
         index = demo.volunteer.index
         mine = [o for o in main if o.volunteer == index]
@@ -92,6 +94,7 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
         n = len(arrangements)
         best = n * n - n if top == 1.0 else best_case(n, verbs, cubes, spots)
         best_cases.append(best)
+        taught[index] = verbs
         missing = sorted({m for o in mine for m in o.missing})
         domains.append(
             {
@@ -114,7 +117,15 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
         outcomes = by_variant.get(variant.name, [])
         ablations[variant.name] = {"words": variant.words, **rates(outcomes)}
     non_atomic = _non_atomic(by_variant)
-    failures = [{**o.to_json(), "stage": _stage(o)} for o in main if not o.executed]
+    failures = [
+        {
+            **o.to_json(),
+            "stage": _stage(o),
+            "reference": _reference_verdict(o, taught[o.volunteer], arrangements) if not o.planned else "",
+        }
+        for o in main
+        if not o.executed
+    ]
     overall_best = sum(best_cases) / len(main) if main else 0.0
     return {
         "format": "onedemo-study",
@@ -134,6 +145,19 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
         "failures": failures,
         "work": dict(result.counts),
     }
+
+
+def _reference_verdict(outcome: Outcome, verbs: Sequence[str], arrangements: Sequence[Arrangement]) -> str:
+    """What the reference model says of a problem the domain found no plan for."""
+    init, goal = arrangements[outcome.init - 1], arrangements[outcome.goal - 1]
+    have = frozenset(verbs)
+    if goal in reachable(init, have):
+        return "the reference model reaches this goal with the same kinds of action: the learned domain should too"
+    missing = sorted(set(REFERENCE_VERBS) - have)
+    needed = [m for m in missing if goal in reachable(init, have | {m})]
+    if needed:
+        return f"the reference model agrees: without {' or '.join(needed)} no sequence of actions reaches this goal"
+    return f"the reference model agrees: without {', '.join(missing)} no sequence of actions reaches this goal"
 
 
 def _stage(outcome: Outcome) -> str:
