@@ -106,9 +106,6 @@ def build_task(
     domain = assembled_domain(assembly, init_network, predicates)
     if goal is None and goal_facts is None:
         raise GoalError("--goal", 0, "expected a goal scene or goal facts, found neither")
-    if goal is not None and goal_facts is None:
-        task = task_between(domain, init_network, scene_network(goal, predicates), goal.source, include_all)
-        return task, assembly, init_network
     facts: list[Fact] = []
     if goal is not None:
         facts += goal_from_network(scene_network(goal, predicates), init_network, domain, include_all, goal.source)

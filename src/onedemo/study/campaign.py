@@ -401,6 +401,7 @@ def run_campaign(
     runs: dict[Any, Any] = {}
     check_of: list[Any] = []
     run_of: list[Any] = []
+    closed_loop: set[Any] = set()
     texts: dict[int, str] = {}
     for (variant, _, i, j), key, outcome, found in zip(pairs, task_of, outcomes, reports, strict=True):
         if found is None:
@@ -415,10 +416,13 @@ def run_campaign(
         check_of.append(ckey)
         used = tuple(sorted({by_name[s.skill] for s in report.result.steps}, key=lambda s: s.name))
         # the program is a function of the task (hence the plan), the two scenes and the used skills' records
-        records = tuple(texts.setdefault(id(skill), dumps(skill.to_json())) for skill in used)
-        rkey = (key, i, j, records)
-        previous = runs.get(rkey)
-        runs[rkey] = (report, scenes[i], scenes[j], used, variant.closed_loop or (previous is not None and previous[4]))
+        for skill in used:
+            if id(skill) not in texts:
+                texts[id(skill)] = dumps(skill.to_json())
+        rkey = (key, i, j, tuple(texts[id(skill)] for skill in used))
+        runs.setdefault(rkey, (report, scenes[i], scenes[j], used))
+        if variant.closed_loop:
+            closed_loop.add(rkey)
         run_of.append(rkey)
     check_keys = sorted(checks, key=repr)
     clock.lap("classifying plans")
@@ -437,7 +441,10 @@ def run_campaign(
         zip(
             run_keys,
             _pool_map(
-                _execute_job, [runs[k] for k in run_keys], jobs, tick_factory("executing in physics", len(run_keys))
+                _execute_job,
+                [(*runs[k], k in closed_loop) for k in run_keys],
+                jobs,
+                tick_factory("executing in physics", len(run_keys)),
             ),
             strict=True,
         )
@@ -460,7 +467,7 @@ def run_campaign(
     counts = {
         "planner_calls": len(keys),
         "reference_checks": len(check_keys),
-        "executions": len(run_keys) + sum(runs[k][4] for k in run_keys),
+        "executions": len(run_keys) + len(closed_loop),
     }
     return CampaignResult(
         volunteers, demonstrations, skills, outcomes, flips, chosen, counts, clock.seconds, planner, optimal

@@ -44,14 +44,15 @@ def rates(outcomes: Sequence[Outcome]) -> dict[str, Any]:
         "planning_success": sum(o.planned for o in outcomes) / n if n else 0.0,
         "plan_valid": sum(o.valid for o in outcomes) / n if n else 0.0,
         "execution_success": sum(o.executed for o in outcomes) / n if n else 0.0,
-        "execution_success_closed_loop": (
-            None
-            if any(o.executed_closed_loop is None for o in outcomes)
-            else sum(bool(o.executed_closed_loop) for o in outcomes) / n
-            if n
-            else 0.0
-        ),
+        "execution_success_closed_loop": _closed_loop_rate(outcomes),
     }
+
+
+def _closed_loop_rate(outcomes: Sequence[Outcome]) -> float | None:
+    """The closed-loop execution rate, ``None`` when closed loop was not measured."""
+    if any(o.executed_closed_loop is None for o in outcomes):
+        return None
+    return sum(bool(o.executed_closed_loop) for o in outcomes) / len(outcomes) if outcomes else 0.0
 
 
 def ablation_names(report: dict[str, Any]) -> list[str]:
@@ -81,9 +82,11 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
     arrangements = [v.left for v in result.volunteers]
     cubes = sorted(c for _, stack in arrangements[0].stacks for c in stack)
     spots = [s for s, _ in arrangements[0].stacks]
+    n = len(arrangements)
     domains = []
     best_cases = []
     taught: dict[int, list[str]] = {}
+    bounds: dict[tuple[str, ...], int] = {}  # one 0–1 program per set of reference actions
     for demo in result.demonstrations:
         index = demo.volunteer.index
         mine = [o for o in main if o.volunteer == index]
@@ -91,8 +94,9 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
         kinds = Counter(classify(s).kind for s in skills)
         verbs = sorted({verb for s in skills for verb, _ in classify(s).actions})
         top = ceiling(arrangements, verbs)
-        n = len(arrangements)
-        best = n * n - n if top == 1.0 else best_case(n, verbs, cubes, spots)
+        if top < 1.0 and tuple(verbs) not in bounds:
+            bounds[tuple(verbs)] = best_case(n, verbs, cubes, spots)
+        best = n * n - n if top == 1.0 else bounds[tuple(verbs)]
         best_cases.append(best)
         taught[index] = verbs
         missing = sorted({m for o in mine for m in o.missing})
