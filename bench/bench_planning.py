@@ -20,7 +20,8 @@ import numpy as np
 
 from onedemo.cli.learn import learn
 from onedemo.demo.log import write_log
-from onedemo.demo.synthetic import KinematicTeacher, paper_cell, teach_paper_skills
+from onedemo.demo.synthetic import KinematicTeacher
+from onedemo.demo.teacher import teach_paper_skills
 from onedemo.geometry import Pose
 from onedemo.library import load_library
 from onedemo.planning.assembly import assemble
@@ -29,6 +30,7 @@ from onedemo.planning.planners import get_planner
 from onedemo.planning.problem import Fact, Problem, build_problem, goal_from_network
 from onedemo.planning.session import assembled_domain
 from onedemo.planning.task import PlanningTask, PlanStatus, make_task
+from onedemo.scene.cells import paper_cell
 from onedemo.scene.files import Scene, scene_network
 from onedemo.scene.model import Header, Node, Observation
 from onedemo.scene.predicates import default_predicates

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from onedemo.codegen.program import format_drl_program, program_from_plan
-from onedemo.demo.synthetic import paper_cell
 from onedemo.planning.task import Step
+from onedemo.scene.cells import paper_cell
 from onedemo.sim.cell import Cell
 from onedemo.sim.contract import StepBinding
 from onedemo.sim.demonstrator import VirtualTeacher, demonstrate_paper_skills

@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 
 from onedemo.demo.log import read_log
-from onedemo.demo.synthetic import paper_cell
+from onedemo.scene.cells import paper_cell
 from onedemo.sim.aruco import ArucoConfig, marker_map
-from onedemo.sim.camera_recorder import facing_camera
-from onedemo.sim.camera_rig import CameraRenderer, camera_of
+from onedemo.sim.aruco_camera import CameraRenderer, camera_of
+from onedemo.sim.aruco_recorder import facing_camera
 from onedemo.sim.cell import Cell
 from onedemo.sim.mjcf import CellConfig
 from onedemo.sim.render import RenderError

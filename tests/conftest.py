@@ -7,7 +7,9 @@ from pathlib import Path
 import pytest
 
 from onedemo.demo.log import write_log
-from onedemo.demo.synthetic import KinematicTeacher, paper_cell, teach_paper_skills
+from onedemo.demo.synthetic import KinematicTeacher
+from onedemo.demo.teacher import teach_paper_skills
+from onedemo.scene.cells import paper_cell
 
 
 @pytest.fixture

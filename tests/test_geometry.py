@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from onedemo.demo.synthetic import TOOL_DOWN
 from onedemo.geometry import (
+    TOOL_DOWN,
     Pose,
     check_pose,
     pose_from_posx,

@@ -42,3 +42,7 @@ class GoalError(InputError):
 
 class ProgramError(InputError):
     """Robot code that the restricted interpreter refuses to run."""
+
+
+class VisionError(InputError):
+    """A camera file, markers file, events file, video or image folder is missing or malformed."""

@@ -107,7 +107,8 @@ def test_a_chosen_name_never_shadows_a_robot_built_in(paper_log: Path, tmp_path:
 
 def test_learn_split_turns_a_whole_pick_and_place_into_a_pick_and_a_place(tmp_path: Path) -> None:
     from onedemo.demo.log import write_log
-    from onedemo.demo.synthetic import KinematicTeacher, paper_cell
+    from onedemo.demo.synthetic import KinematicTeacher
+    from onedemo.scene.cells import paper_cell
 
     header, poses = paper_cell()
     teacher = KinematicTeacher(header, poses)

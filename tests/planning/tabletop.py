@@ -8,9 +8,10 @@ from types import MappingProxyType
 
 from onedemo.cli.learn import learn
 from onedemo.demo.log import write_log
-from onedemo.demo.synthetic import KinematicTeacher, paper_cell
+from onedemo.demo.synthetic import KinematicTeacher
 from onedemo.geometry import Pose
 from onedemo.library import load_library
+from onedemo.scene.cells import paper_cell
 from onedemo.scene.files import Scene
 from onedemo.scene.model import Header, Observation
 from onedemo.skill.model import Skill

@@ -14,9 +14,9 @@ import pytest
 from onedemo.cli import plan as plan_command
 from onedemo.cli.learn import learn
 from onedemo.demo.log import write_log
-from onedemo.demo.synthetic import TOOL_DOWN, KinematicTeacher
+from onedemo.demo.synthetic import KinematicTeacher
 from onedemo.errors import InputError
-from onedemo.geometry import Pose
+from onedemo.geometry import TOOL_DOWN, Pose
 from onedemo.names import PDDL_KEYWORDS
 from onedemo.scene.files import write_scene
 from onedemo.scene.model import Header, Node

@@ -3,8 +3,7 @@ from types import MappingProxyType
 import numpy as np
 import pytest
 
-from onedemo.demo.synthetic import TOOL_DOWN
-from onedemo.geometry import Pose
+from onedemo.geometry import TOOL_DOWN, Pose
 from onedemo.scene.geometry_arrays import SceneArrays
 from onedemo.scene.model import Header, Node, Observation
 from onedemo.scene.network import SemanticNetwork, Triplet

@@ -11,12 +11,12 @@ from scipy.spatial.transform import Rotation
 
 from onedemo.cli import main
 from onedemo.demo.log import read_log
-from onedemo.demo.synthetic import paper_cell
 from onedemo.geometry import Pose
 from onedemo.planning.pddl import format_action
+from onedemo.scene.cells import paper_cell
 from onedemo.sim.aruco import ArucoConfig, format_markers, marker_map, tag_placements
-from onedemo.sim.camera_recorder import CameraRecorder, facing_camera, observe_scene
-from onedemo.sim.camera_rig import CameraRenderer, camera_of
+from onedemo.sim.aruco_camera import CameraRenderer, camera_of
+from onedemo.sim.aruco_recorder import CameraRecorder, facing_camera, observe_scene
 from onedemo.sim.cell import Cell
 from onedemo.sim.mjcf import CellConfig, build_mjcf, mjcf_assets
 from onedemo.sim.scenarios import scene_of, teach_through_camera, tower_poses

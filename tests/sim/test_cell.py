@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from onedemo.demo.synthetic import TOOL_DOWN, paper_cell
 from onedemo.errors import LogError
-from onedemo.geometry import Pose
+from onedemo.geometry import TOOL_DOWN, Pose
+from onedemo.scene.cells import paper_cell
 from onedemo.scene.files import Scene, read_scene, scene_network, write_scene
 from onedemo.scene.model import Header, Node, Observation
 from onedemo.sim.cell import Cell

@@ -5,9 +5,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from onedemo.demo.log import Event, read_log
+from onedemo.demo.log import read_log
 from onedemo.demo.segment import segments
-from onedemo.demo.synthetic import paper_cell
+from onedemo.scene.cells import paper_cell
+from onedemo.scene.codec import Event
 from onedemo.scene.model import Observation
 from onedemo.sim.cell import Cell
 from onedemo.sim.demonstrator import NO_VARIATION, VirtualTeacher, demonstrate_paper_skills

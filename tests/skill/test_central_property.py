@@ -7,7 +7,8 @@ import numpy as np
 
 from onedemo.demo.log import read_log, write_log
 from onedemo.demo.segment import segments
-from onedemo.demo.synthetic import KinematicTeacher, Noise, random_actions, random_cell
+from onedemo.demo.synthetic import KinematicTeacher, random_actions, random_cell
+from onedemo.scene.noise import Noise
 from onedemo.skill.apply import apply, unmet_preconditions
 from onedemo.skill.extract import extract, observed_facts
 

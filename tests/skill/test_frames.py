@@ -5,8 +5,9 @@ import pytest
 
 from onedemo.demo.log import read_log, write_log
 from onedemo.demo.segment import segments
-from onedemo.demo.synthetic import KinematicTeacher, paper_cell
+from onedemo.demo.synthetic import KinematicTeacher
 from onedemo.geometry import Pose
+from onedemo.scene.cells import paper_cell
 from onedemo.scene.model import Node, Observation
 from onedemo.scene.network import SemanticNetwork, Triplet
 from onedemo.skill.diff import pi_sets

@@ -18,7 +18,8 @@ def test_the_paper_skills_are_classified_by_their_effects(paper_log: Path) -> No
 
 def test_a_whole_pick_and_place_is_a_move(tmp_path: Path) -> None:
     from onedemo.demo.log import write_log
-    from onedemo.demo.synthetic import KinematicTeacher, paper_cell
+    from onedemo.demo.synthetic import KinematicTeacher
+    from onedemo.scene.cells import paper_cell
 
     header, poses = paper_cell()
     teacher = KinematicTeacher(header, poses)

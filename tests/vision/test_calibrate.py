@@ -10,10 +10,10 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from onedemo.cli import main
+from onedemo.errors import VisionError
 from onedemo.geometry import FloatArray, Pose
 from onedemo.vision.calibrate import BOARD_FACE_UP, BoardSpec, calibrate_intrinsics, table_extrinsics
 from onedemo.vision.camera import Camera, load_camera
-from onedemo.vision.errors import VisionError
 from onedemo.vision.synthetic import Image, corner_texel_map, look_at, render_planes
 
 SPEC = BoardSpec(7, 5, 0.04, 0.03, "DICT_5X5_100")

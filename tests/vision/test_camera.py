@@ -5,9 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from onedemo.errors import VisionError
 from onedemo.geometry import Pose
 from onedemo.vision.camera import Camera, format_camera, load_camera, write_camera
-from onedemo.vision.errors import VisionError
 
 
 def test_camera_yaml_round_trips(tmp_path: Path) -> None:

@@ -5,11 +5,11 @@ from types import MappingProxyType
 
 import pytest
 
-from onedemo.demo.log import Event
+from onedemo.demo.events import merge, read_events
+from onedemo.errors import VisionError
 from onedemo.geometry import Pose
+from onedemo.scene.codec import Event
 from onedemo.scene.model import Observation
-from onedemo.vision.errors import VisionError
-from onedemo.vision.events import merge, read_events
 
 EVENTS = """\
 # buttons of the demonstration
@@ -41,7 +41,7 @@ def test_events_file_is_read_and_merged_in_time_order(tmp_path: Path) -> None:
         ('{"t": 1, "event": "go"}\n', r"events.jsonl:1: field 'event': expected start, waypoint or stop, found 'go'"),
         ('{"event": "start"}\n', r"events.jsonl:1: field 't': expected seconds of at least 0, found None"),
         ('{"t": 2, "event": "start"}\n{"t": 1, "event": "stop"}\n', r"events.jsonl:2: field 't': expected at least 2"),
-        ('{"t": 1, "event": "stop"}\n', r"events.jsonl:1: field 'event': expected start, found a stop outside"),
+        ('{"t": 1, "event": "stop"}\n', r"events.jsonl:1: field 'event': stop without start"),
         ('{"t": 1, "event": "start"}\n', r"events.jsonl:1: field 'event': expected a stop for this start"),
         ('{"t": 1, "gripper_closed": 1}\n', r"events.jsonl:1: field 'gripper_closed': expected true or false"),
         ('{"t": 1}\n', r"events.jsonl:1: expected a field 'event' or 'gripper_closed'"),

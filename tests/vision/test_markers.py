@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from onedemo.vision.errors import VisionError
+from onedemo.errors import VisionError
 from onedemo.vision.markers import MarkerMap, load_markers
 
 

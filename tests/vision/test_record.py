@@ -10,16 +10,19 @@ import numpy as np
 import pytest
 
 from onedemo.cli import main
-from onedemo.demo.log import Event, read_log
+from onedemo.demo.events import EventScript, GripperChange
+from onedemo.demo.log import read_log
 from onedemo.demo.segment import segments
-from onedemo.demo.synthetic import KinematicTeacher, paper_cell, teach_paper_skills
+from onedemo.demo.synthetic import KinematicTeacher
+from onedemo.demo.teacher import teach_paper_skills
 from onedemo.geometry import Pose
 from onedemo.planning.pddl import format_action
+from onedemo.scene.cells import paper_cell
+from onedemo.scene.codec import Event
 from onedemo.scene.model import Observation
 from onedemo.vision.camera import Camera
-from onedemo.vision.events import EventScript, GripperChange
 from onedemo.vision.markers import MarkerMap
-from onedemo.vision.record import build_log, observe
+from onedemo.vision.record import build_log, detect_objects
 from onedemo.vision.synthetic import Image, render_markers
 from onedemo.vision.tracks import FilterSettings
 
@@ -51,7 +54,7 @@ def test_skills_learned_through_the_camera_equal_those_from_ground_truth(
     camera: Camera, markers: MarkerMap, tmp_path: Path
 ) -> None:
     teacher = _taught(rate_hz=8.0)
-    sightings = observe(_rendered(teacher, camera, markers, np.random.default_rng(5)), camera, markers)
+    sightings = detect_objects(_rendered(teacher, camera, markers, np.random.default_rng(5)), camera, markers)
     report = build_log(sightings, markers, _script(teacher), FilterSettings())
     truth_frames = [r for r in teacher.records if isinstance(r, Observation)]
     seen_frames = [r for r in report.records if isinstance(r, Observation)]

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import cv2
 
+from onedemo.errors import VisionError
 from onedemo.geometry import check_pose
 from onedemo.vision.calibrate import BOARD_FACE_UP, BoardSpec, calibrate_intrinsics, table_extrinsics
 from onedemo.vision.camera import Camera, load_camera, write_camera
-from onedemo.vision.errors import VisionError
 from onedemo.vision.markers import DICTIONARIES
 from onedemo.vision.source import check_size, image_files, read_image
 

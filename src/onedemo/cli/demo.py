@@ -133,7 +133,7 @@ def _teach_through_camera(console: Console, out: Path, seed: int) -> dict[str, S
 
 def _seen_by_camera(console: Console, init: Scene) -> Scene:
     from onedemo.sim.aruco import ArucoConfig
-    from onedemo.sim.camera_recorder import observe_scene
+    from onedemo.sim.aruco_recorder import observe_scene
     from onedemo.sim.cell import Cell
     from onedemo.sim.mjcf import CellConfig
 

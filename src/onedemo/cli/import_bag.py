@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from onedemo.demo.log import Event, write_log
+from onedemo.demo.events import read_events
+from onedemo.demo.log import write_log
 from onedemo.rosbag.importer import import_bag
 from onedemo.rosbag.topics import load_topic_map
-from onedemo.vision.events import read_events
+from onedemo.scene.codec import Event
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -62,7 +62,7 @@ def print_skill(console: Console, skill: Skill, library: Path) -> None:
     source = skill.provenance[0]
     console.print(
         f"[bold]{skill.name}[/bold]  (segment {source.segment} of {source.log}, "
-        f"t = {source.t_start:.2f}..{source.t_stop:.2f} s)"
+        f"t = {source.t_start_s:.2f}..{source.t_stop_s:.2f} s)"
     )
     for line in describe(skill):
         console.print(f"  {line}")

@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from onedemo.demo.log import Event, write_log
+from onedemo.demo.events import EventScript, read_events
+from onedemo.demo.log import write_log
+from onedemo.scene.codec import Event
 from onedemo.vision.camera import load_camera
-from onedemo.vision.events import EventScript, read_events
 from onedemo.vision.markers import load_markers
-from onedemo.vision.record import RecordingReport, build_log, observe
+from onedemo.vision.record import RecordingReport, build_log, detect_objects
 from onedemo.vision.tracks import FilterSettings
 
 
@@ -44,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
 
         script = read_events(args.events) if args.events else EventScript("(no events file)")
         frames = video_frames(args.video, size, args.fps) if args.video else folder_frames(args.images, size, args.fps)
-        sightings = observe(frames, camera, markers)
+        sightings = detect_objects(frames, camera, markers)
         source = str(args.video or args.images)
     report = build_log(sightings, markers, script, settings, {"source": "camera", "input": source})
     write_log(args.out, report.header, report.records)

@@ -31,7 +31,9 @@ def run(args: argparse.Namespace) -> int:
     kept = len(assembly.skills)
     console.print(f"{len(library.skills)} skill(s) in {escape(str(args.library))}, {kept} after merging duplicates")
     for skill in assembly.skills:
-        sources = ", ".join(f"{p.log} segment {p.segment} ({p.t_start:.2f}-{p.t_stop:.2f} s)" for p in skill.provenance)
+        sources = ", ".join(
+            f"{p.log} segment {p.segment} ({p.t_start_s:.2f}-{p.t_stop_s:.2f} s)" for p in skill.provenance
+        )
         console.print(f"[bold]{skill.name}[/bold]  from {escape(sources)}")
         merged = assembly.merged_into(skill.name)
         if merged:

@@ -1,11 +1,9 @@
-"""The demonstration log: JSON Lines, one header and then frames and events in time order (DESIGN.md §3).
+"""The demonstration log: JSON Lines, one header and then frames and events in time order (docs/formats.md).
 
-:func:`read_log` validates everything once, at the boundary: the header (format, version, objects with
-unique names, exactly one gripper, sizes), every frame (known objects, poses of 7 finite numbers with a
-unit quaternion, a boolean gripper state, time never going backwards) and the start/stop structure of the
-events (no stop without start, no start inside a segment, no segment without frames, no segment left
-open). Each failure is a :class:`onedemo.errors.LogError` naming file, line and field. :func:`format_log`
-is the inverse: deterministic text that reads back to the same log.
+:func:`read_log` validates everything once, at the boundary, with the codec of :mod:`onedemo.scene.codec`:
+the header, every frame, time never going backwards, and the start/stop structure of the events. Each
+failure is a :class:`onedemo.errors.LogError` naming file, line and field. :func:`format_log` is the
+inverse: deterministic text that reads back to the same log.
 """
 
 from __future__ import annotations
@@ -14,29 +12,18 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
-from typing import Any, Literal
 
-from onedemo.errors import LogError
-from onedemo.geometry import Pose, check_pose
-from onedemo.jsonfile import is_number, parse_json_line, read_text, write_atomic
-from onedemo.scene.model import GRIPPER, Header, Node, Observation
-
-DEMO_FORMAT = "onedemo-demo"
-SCENE_FORMAT = "onedemo-scene"
-EVENTS = ("start", "waypoint", "stop")
-EventKind = Literal["start", "waypoint", "stop"]
-
-
-@dataclass(frozen=True)
-class Event:
-    """A button press: ``start``, ``waypoint`` or ``stop`` at ``t_s``."""
-
-    t_s: float
-    kind: EventKind
-
-
-Record = Observation | Event
+from onedemo.jsonfile import write_atomic
+from onedemo.scene.codec import (
+    DEMO_FORMAT,
+    Event,
+    Record,
+    event_json,
+    frame_json,
+    header_json,
+    read_records,
+)
+from onedemo.scene.model import Header, Observation
 
 
 @dataclass(frozen=True)
@@ -48,12 +35,14 @@ class DemoLog:
         header: The nodes of the cell.
         records: Frames (:class:`Observation`) and events, in file order.
         lines: The file line of each record (1-based), for error messages.
+        sha256: The hex SHA-256 of the file as read, for provenance.
     """
 
     source: str
     header: Header
     records: tuple[Record, ...]
     lines: tuple[int, ...]
+    sha256: str
 
     @property
     def frames(self) -> list[Observation]:
@@ -73,145 +62,8 @@ def read_log(path: Path | str) -> DemoLog:
     Raises:
         LogError: The file is unreadable or malformed; the message names line and field.
     """
-    path = Path(path)
-    text = read_text(path, LogError)
-    rows = [(n, line) for n, line in enumerate(text.splitlines(), start=1) if line.strip()]
-    if not rows:
-        raise LogError(str(path), 1, "expected a header line, found an empty file")
-    first_line, first = rows[0]
-    header = parse_header(parse_json_line(first, path, first_line, LogError), path, first_line, (DEMO_FORMAT,))
-    records: list[Record] = []
-    lines: list[int] = []
-    closed = False
-    last_t = -float("inf")
-    for n, line in rows[1:]:
-        record = _parse_record(parse_json_line(line, path, n, LogError), path, n, header, closed)
-        if record.t_s < last_t:
-            raise LogError(str(path), n, f"field 't': t went backwards, expected at least {last_t}, found {record.t_s}")
-        last_t = record.t_s
-        if isinstance(record, Observation):
-            closed = record.gripper_closed
-        records.append(record)
-        lines.append(n)
-    _check_segments(records, lines, path)
-    return DemoLog(str(path), header, tuple(records), tuple(lines))
-
-
-def parse_header(value: dict[str, Any], path: Path, line: int, formats: Sequence[str]) -> Header:
-    """Validates a header object (of a log or a scene file)."""
-    where = (str(path), line)
-    if value.get("format") not in formats:
-        expected = " or ".join(repr(f) for f in formats)
-        raise LogError(*where, f"field 'format': expected {expected}, found {value.get('format')!r}")
-    if value.get("version") != 1:
-        raise LogError(*where, f"field 'version': expected 1, found {value.get('version')!r}")
-    table_z = value.get("table_z", 0.0)
-    if not is_number(table_z):
-        raise LogError(*where, f"field 'table_z': expected a number, found {table_z!r}")
-    objects = value.get("objects")
-    if not isinstance(objects, list) or not objects:
-        raise LogError(*where, f"field 'objects': expected a non-empty list, found {_brief(objects)}")
-    nodes: list[Node] = []
-    fixed: dict[str, Pose] = {}
-    for i, item in enumerate(objects):
-        node, pose = _parse_object(item, i, where)
-        if any(n.name == node.name for n in nodes):
-            raise LogError(*where, f"field 'objects[{i}].name': expected a unique name, found {node.name!r} twice")
-        nodes.append(node)
-        if pose is not None:
-            fixed[node.name] = pose
-    grippers = [n.name for n in nodes if n.kind == GRIPPER]
-    if len(grippers) != 1:
-        raise LogError(*where, f"field 'objects': expected exactly one gripper, found {len(grippers)}")
-    robot = value.get("robot", {})
-    meta = value.get("meta", {})
-    if not isinstance(robot, dict) or not isinstance(meta, dict):
-        raise LogError(*where, "fields 'robot' and 'meta': expected JSON objects")
-    return Header(
-        float(table_z), tuple(nodes), MappingProxyType(fixed), MappingProxyType(robot), MappingProxyType(meta)
-    )
-
-
-def _parse_object(item: object, i: int, where: tuple[str, int]) -> tuple[Node, Pose | None]:
-    field = f"objects[{i}]"
-    if not isinstance(item, dict):
-        raise LogError(*where, f"field '{field}': expected an object, found {_brief(item)}")
-    name = item.get("name")
-    if not isinstance(name, str) or not name:
-        raise LogError(*where, f"field '{field}.name': expected a non-empty string, found {_brief(name)}")
-    cls = item.get("class")
-    if not isinstance(cls, str) or not cls:
-        raise LogError(*where, f"field '{field}.class': expected a non-empty string, found {_brief(cls)}")
-    size = item.get("size")
-    if cls == GRIPPER and size is None:
-        size = [0.0, 0.0, 0.0]
-    if not (isinstance(size, list) and len(size) == 3 and all(is_number(v) and v >= 0 for v in size)):
-        raise LogError(*where, f"field '{field}.size': expected 3 non-negative numbers, found {_brief(size)}")
-    pose = None
-    if "pose" in item:
-        checked = check_pose(item["pose"])
-        if isinstance(checked, str):
-            raise LogError(*where, f"field '{field}.pose': {checked}")
-        pose = checked
-    sx, sy, sz = (float(v) for v in size)
-    return Node(name, cls, (sx, sy, sz)), pose
-
-
-def _parse_record(value: dict[str, Any], path: Path, line: int, header: Header, closed: bool) -> Record:
-    where = (str(path), line)
-    t = value.get("t")
-    if not isinstance(t, int | float) or not is_number(t):
-        raise LogError(*where, f"field 't': expected a finite number of seconds, found {_brief(t)}")
-    if "event" in value:
-        kind = value["event"]
-        if kind not in EVENTS:
-            raise LogError(*where, f"field 'event': expected one of start, waypoint, stop, found {_brief(kind)}")
-        return Event(float(t), kind)
-    return parse_frame(value, path, line, header, closed, float(t))
-
-
-def parse_frame(value: dict[str, Any], path: Path, line: int, header: Header, closed: bool, t_s: float) -> Observation:
-    """Validates the ``poses`` and ``gripper_closed`` fields of a frame or scene."""
-    where = (str(path), line)
-    poses = value.get("poses")
-    if not isinstance(poses, dict):
-        raise LogError(*where, f"field 'poses': expected an object of name -> pose, found {_brief(poses)}")
-    known = {n.name for n in header.nodes}
-    checked: dict[str, Pose] = {}
-    for name in sorted(poses):
-        if name not in known:
-            raise LogError(*where, f"field 'poses': expected an object of the header, found unknown {name!r}")
-        pose = check_pose(poses[name])
-        if isinstance(pose, str):
-            raise LogError(*where, f"field 'poses.{name}': {pose}")
-        checked[name] = pose
-    gripper_closed = value.get("gripper_closed", closed)
-    if not isinstance(gripper_closed, bool):
-        raise LogError(*where, f"field 'gripper_closed': expected true or false, found {_brief(gripper_closed)}")
-    return Observation(t_s, MappingProxyType(checked), gripper_closed)
-
-
-def _check_segments(records: Sequence[Record], lines: Sequence[int], path: Path) -> None:
-    open_line = 0
-    frames = 0
-    for record, line in zip(records, lines, strict=True):
-        if isinstance(record, Observation):
-            frames += 1
-            continue
-        if record.kind == "start":
-            if open_line:
-                raise LogError(str(path), line, f"field 'event': start inside the segment started at line {open_line}")
-            open_line, frames = line, 0
-        elif record.kind == "stop":
-            if not open_line:
-                raise LogError(str(path), line, "field 'event': stop without start")
-            if frames == 0:
-                raise LogError(str(path), line, f"field 'event': the segment started at line {open_line} has no frames")
-            open_line = 0
-        elif not open_line:
-            raise LogError(str(path), line, "field 'event': waypoint outside a segment")
-    if open_line:
-        raise LogError(str(path), open_line, "field 'event': expected a stop for this start, found the end of the file")
+    header, records, lines, sha256 = read_records(path)
+    return DemoLog(str(path), header, records, lines, sha256)
 
 
 def format_log(header: Header, records: Sequence[Record]) -> str:
@@ -219,7 +71,7 @@ def format_log(header: Header, records: Sequence[Record]) -> str:
     lines = [json.dumps(header_json(header, DEMO_FORMAT), sort_keys=True, ensure_ascii=False)]
     for record in records:
         if isinstance(record, Event):
-            lines.append(json.dumps({"event": record.kind, "t": record.t_s}, sort_keys=True))
+            lines.append(json.dumps(event_json(record), sort_keys=True))
         else:
             lines.append(json.dumps(frame_json(record), sort_keys=True, ensure_ascii=False))
     return "\n".join(lines) + "\n"
@@ -228,32 +80,3 @@ def format_log(header: Header, records: Sequence[Record]) -> str:
 def write_log(path: Path | str, header: Header, records: Sequence[Record]) -> None:
     """Writes a demonstration log atomically."""
     write_atomic(Path(path), format_log(header, records))
-
-
-def header_json(header: Header, fmt: str) -> dict[str, Any]:
-    """The header as a JSON object."""
-    objects: list[dict[str, Any]] = []
-    for node in header.nodes:
-        item: dict[str, Any] = {"name": node.name, "class": node.cls}
-        if node.cls != GRIPPER:
-            item["size"] = list(node.size_m)
-        if node.name in header.fixed_poses:
-            item["pose"] = header.fixed_poses[node.name].to_list()
-        objects.append(item)
-    out: dict[str, Any] = {"format": fmt, "version": 1, "table_z": header.table_z, "objects": objects}
-    if header.robot:
-        out["robot"] = dict(header.robot)
-    if header.meta:
-        out["meta"] = dict(header.meta)
-    return out
-
-
-def frame_json(frame: Observation) -> dict[str, Any]:
-    """A frame as a JSON object."""
-    poses = {name: frame.poses[name].to_list() for name in sorted(frame.poses)}
-    return {"t": frame.t_s, "poses": poses, "gripper_closed": frame.gripper_closed}
-
-
-def _brief(value: object) -> str:
-    text = json.dumps(value) if not isinstance(value, str) else repr(value)
-    return text if len(text) <= 50 else text[:47] + "..."

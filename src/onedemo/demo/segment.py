@@ -22,9 +22,10 @@ from itertools import pairwise
 from types import MappingProxyType
 from typing import Literal
 
-from onedemo.demo.log import DemoLog, Event
+from onedemo.demo.log import DemoLog
 from onedemo.errors import LogError
 from onedemo.geometry import Pose
+from onedemo.scene.codec import Event
 from onedemo.scene.model import Header, Observation
 from onedemo.scene.network import SemanticNetwork
 from onedemo.scene.predicates import PredicateSet
@@ -55,9 +56,10 @@ class Segment:
     Attributes:
         index: 0-based position of the segment in its log.
         source: The log it came from.
+        log_sha256: The hex SHA-256 of that log as it was read.
         header: The log's header.
-        t_start: Time of the start event.
-        t_stop: Time of the stop event.
+        t_start_s: Time of the start event.
+        t_stop_s: Time of the stop event.
         before: G_k.
         after: G_k+λ.
         waypoints: D_s in time order.
@@ -67,9 +69,10 @@ class Segment:
 
     index: int
     source: str
+    log_sha256: str
     header: Header
-    t_start: float
-    t_stop: float
+    t_start_s: float
+    t_stop_s: float
     before: SemanticNetwork
     after: SemanticNetwork
     waypoints: tuple[Waypoint, ...]
@@ -144,6 +147,7 @@ def segments(log: DemoLog, predicates: PredicateSet | None = None, split: bool =
                 Segment(
                     len(out),
                     log.source,
+                    log.sha256,
                     log.header,
                     t_start,
                     record.t_s,
@@ -198,19 +202,19 @@ def split_at_gripper(segment: Segment, timeline: list[tuple[float, SemanticNetwo
         between = [w for w in segment.waypoints[here + 1 : after] if w.cause == "button"]
         cuts.append(between[0].t_s if between else segment.waypoints[here].t_s)
     times = [t for t, _ in timeline]
-    bounds = [segment.t_start, *cuts, segment.t_stop]
+    bounds = [segment.t_start_s, *cuts, segment.t_stop_s]
     parts: list[Segment] = []
     closed = segment.closed_at_start
     for t0, t1 in pairwise(bounds):
-        before = segment.before if t0 == segment.t_start else timeline[max(bisect_right(times, t0) - 1, 0)][1]
-        after_net = segment.after if t1 == segment.t_stop else timeline[max(bisect_right(times, t1) - 1, 0)][1]
-        first = t0 == segment.t_start
+        before = segment.before if t0 == segment.t_start_s else timeline[max(bisect_right(times, t0) - 1, 0)][1]
+        after_net = segment.after if t1 == segment.t_stop_s else timeline[max(bisect_right(times, t1) - 1, 0)][1]
+        first = t0 == segment.t_start_s
         waypoints = tuple(w for w in segment.waypoints if (first and w.t_s <= t1) or (not first and t0 < w.t_s <= t1))
         parts.append(
             replace(
                 segment,
-                t_start=t0,
-                t_stop=t1,
+                t_start_s=t0,
+                t_stop_s=t1,
                 before=before,
                 after=after_net,
                 waypoints=waypoints,

@@ -10,65 +10,31 @@ of :mod:`onedemo.sim` supersedes it for execution; this teacher keeps the learni
 
 from __future__ import annotations
 
+__all__ = [  # the teacher, and what a script using it needs (the README's tutorial imports them from here)
+    "PAPER_SCRIPT",
+    "TOOL_DOWN",
+    "KinematicTeacher",
+    "Noise",
+    "Segments",
+    "Teacher",
+    "paper_cell",
+    "random_actions",
+    "random_cell",
+    "teach_paper_skills",
+]
+
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Protocol
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
-from onedemo.demo.log import Event, EventKind, Record
-from onedemo.geometry import Pose
+from onedemo.demo.teacher import PAPER_SCRIPT, Segments, Teacher, teach_paper_skills
+from onedemo.geometry import TOOL_DOWN, Pose
+from onedemo.scene.cells import paper_cell
+from onedemo.scene.codec import Event, EventKind, Record
 from onedemo.scene.model import Header, Node, Observation
-
-TOOL_DOWN = (1.0, 0.0, 0.0, 0.0)
-"""The TCP orientation of a grasp from above: z axis pointing down."""
-
-
-@dataclass(frozen=True)
-class Noise:
-    """Camera-like perception noise: σ of position (m) and rotation (rad), fraction of dropped detections."""
-
-    position_m: float = 0.002
-    rotation_rad: float = float(np.deg2rad(1.0))
-    drop: float = 0.02
-
-
-class Segments:
-    """The three demonstrations a teacher records, each framed by ``start`` and ``stop``.
-
-    A teacher provides ``_press`` (a button), ``_grasp`` (above, down, close, up) and ``_release`` (to the
-    target, down, open, up); the segments are the same for the kinematic and the physics teacher.
-    """
-
-    def _press(self, kind: EventKind) -> None:
-        raise NotImplementedError
-
-    def _grasp(self, obj: str) -> None:
-        raise NotImplementedError
-
-    def _release(self, target: str) -> None:
-        raise NotImplementedError
-
-    def pick(self, obj: str) -> None:
-        """Grasps ``obj`` from above and lifts it (one segment)."""
-        self._press("start")
-        self._grasp(obj)
-        self._press("stop")
-
-    def place(self, target: str) -> None:
-        """Puts the held object onto ``target`` (a spot or an object) and retreats (one segment)."""
-        self._press("start")
-        self._release(target)
-        self._press("stop")
-
-    def pick_and_place(self, obj: str, target: str) -> None:
-        """A non-atomic demonstration: pick ``obj`` and put it on ``target`` in one segment."""
-        self._press("start")
-        self._grasp(obj)
-        self._release(target)
-        self._press("stop")
+from onedemo.scene.noise import Noise, jitter
 
 
 @dataclass
@@ -198,61 +164,9 @@ class KinematicTeacher(Segments):
             if self.noise is not None and self.rng is not None:
                 if self.rng.random() < self.noise.drop:
                     continue
-                pose = _jitter(pose, self.noise, self.rng)
+                pose = jitter(pose, self.noise, self.rng)
             seen[node.name] = pose
         self.records.append(Observation(round(self.t_s, 6), MappingProxyType(seen), self.closed))
-
-
-def _jitter(pose: Pose, noise: Noise, rng: np.random.Generator) -> Pose:
-    position = np.asarray(pose.position) + rng.normal(0.0, noise.position_m, 3)
-    delta = Rotation.from_rotvec(rng.normal(0.0, noise.rotation_rad, 3))
-    quat = (delta * Rotation.from_quat(pose.quaternion)).as_quat()
-    return Pose.from_list([*position, *quat])
-
-
-def paper_cell() -> tuple[Header, dict[str, Pose]]:
-    """The paper's Fig. 6 layout: yellow, red and green 5 cm cubes and three spots, two occupied."""
-    size = (0.05, 0.05, 0.05)
-    spots = {"spot_1": (0.40, -0.15), "spot_2": (0.40, 0.0), "spot_3": (0.40, 0.15)}
-    nodes = [Node("gripper", "gripper")]
-    nodes += [Node(name, "cube", size) for name in ("yellow", "red", "green")]
-    nodes += [Node(name, "spot", (0.08, 0.08, 0.0)) for name in spots]
-    fixed = {name: Pose((x, y, 0.0)) for name, (x, y) in spots.items()}
-    poses: dict[str, Pose] = {
-        "gripper": Pose((0.30, 0.0, 0.30), TOOL_DOWN),
-        "yellow": Pose((0.40, -0.15, 0.025)),
-        "red": Pose((0.40, 0.0, 0.025)),
-        "green": Pose((0.40, -0.15, 0.075)),
-    }
-    poses.update(fixed)
-    return Header(0.0, tuple(nodes), MappingProxyType(fixed)), poses
-
-
-class Teacher(Protocol):
-    """What a teacher does, kinematic or in physics."""
-
-    def pick(self, obj: str) -> None:
-        """Grasps ``obj`` and lifts it (one segment)."""
-
-    def place(self, target: str) -> None:
-        """Puts the held object onto ``target`` (one segment)."""
-
-    def idle(self, seconds: float) -> None:
-        """Waits."""
-
-
-PAPER_SCRIPT = (("pick", "green"), ("place", "spot_3"), ("pick", "red"), ("place", "green"))
-"""Unstack green from yellow, place it on the free spot, pick red from spot_2, stack red on green."""
-
-
-def teach_paper_skills(teacher: Teacher, pause_s: float = 0.5) -> None:
-    """Demonstrates unstack, place, pick and stack once each in the paper's cell (start: green on yellow)."""
-    for verb, arg in PAPER_SCRIPT:
-        if verb == "pick":
-            teacher.pick(arg)
-        else:
-            teacher.place(arg)
-        teacher.idle(pause_s)
 
 
 def random_cell(rng: np.random.Generator, cubes: int, spots: int) -> tuple[Header, dict[str, Pose]]:

@@ -122,4 +122,4 @@ def _body(skill: Skill, mapping: dict[str, str]) -> Body:
 
 
 def _provenance_key(p: Provenance) -> tuple[str, int, str, float]:
-    return (p.log, p.segment, p.log_sha256, p.t_start)
+    return (p.log, p.segment, p.log_sha256, p.t_start_s)

@@ -13,7 +13,7 @@ in bag (receive) time order, with ``t_s`` measured from the bag's start:
 
 The pose updates are then resampled to ``rate_hz``: frame ``k`` at ``t = k / rate_hz`` holds every object updated
 since the previous frame, at its latest pose (objects not updated are left out and keep their state). Buttons and
-gripper state are merged in as for camera recordings (:func:`onedemo.vision.events.merge`); an events file, when
+gripper state are merged in as for camera recordings (:func:`onedemo.demo.events.merge`); an events file, when
 given, replaces the button topic, and its gripper lines, if any, replace the gripper topic.
 """
 
@@ -29,12 +29,13 @@ from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
 from rosbags.typesys import Stores, get_typestore
 
-from onedemo.demo.log import EVENTS, Event, Record
+from onedemo.demo.events import EventScript, GripperChange, merge
+from onedemo.errors import VisionError
 from onedemo.geometry import Pose, check_pose
 from onedemo.rosbag.tf import TfBuffer
 from onedemo.rosbag.topics import BOOL, POSE_STAMPED, STRING, TF_MESSAGE, BagError, TopicMap
+from onedemo.scene.codec import EVENTS, Event, Record, check_events
 from onedemo.scene.model import Header
-from onedemo.vision.events import EventScript, GripperChange, check_buttons, merge
 
 
 @dataclass(frozen=True)
@@ -184,7 +185,7 @@ def _buttons(replay: _Replay, bag: Path, topics: TopicMap, script: EventScript |
         return EventScript(script.source, script.events, script.gripper or gripper, script.lines)
     source = f"{bag} {topics.events_topic}" if topics.events_topic else str(bag)
     lines = tuple(range(1, len(replay.events) + 1))
-    check_buttons(replay.events, lines, source)
+    check_events(replay.events, lines, source, VisionError, frames_between=False)
     return EventScript(source, tuple(replay.events), gripper, lines)
 
 

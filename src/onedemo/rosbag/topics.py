@@ -17,7 +17,7 @@ from types import MappingProxyType
 from onedemo.errors import InputError
 from onedemo.geometry import Pose
 from onedemo.scene.model import GRIPPER, Header, Node
-from onedemo.vision.yamlfile import Fields, load_yaml_map, node_from
+from onedemo.scene.yamlfile import Fields, load_yaml_map, node_from
 
 POSE_STAMPED = "geometry_msgs/msg/PoseStamped"
 TF_MESSAGE = "tf2_msgs/msg/TFMessage"

@@ -1,4 +1,4 @@
-"""Scene files: one header and one frame in a single JSON object (DESIGN.md §3).
+"""Scene files: one header and one frame in a single JSON object (docs/formats.md).
 
 Wherever a scene is expected a demonstration log is accepted too; its scene is the state after its last
 frame (each node at its last observed pose, the last gripper state). :func:`scene_network` grounds a scene
@@ -13,18 +13,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 
-from onedemo.demo.log import (
+from onedemo.errors import LogError
+from onedemo.geometry import Pose
+from onedemo.jsonfile import dumps, is_number, read_text, write_atomic
+from onedemo.scene.codec import (
     DEMO_FORMAT,
     SCENE_FORMAT,
     frame_json,
     header_json,
     parse_frame,
     parse_header,
-    read_log,
+    read_records,
 )
-from onedemo.errors import LogError
-from onedemo.geometry import Pose
-from onedemo.jsonfile import dumps, is_number, read_text, write_atomic
 from onedemo.scene.model import Header, Observation
 from onedemo.scene.network import SemanticNetwork
 from onedemo.scene.predicates import PredicateSet
@@ -61,13 +61,14 @@ def read_scene(path: Path | str) -> Scene:
     first = text.lstrip().split("\n", 1)[0]
     if SCENE_FORMAT in first and DEMO_FORMAT not in first:
         raise LogError(str(path), 1, "expected a scene as one JSON object, found invalid JSON")
-    log = read_log(path)
+    header, records, _, _ = read_records(path)
     poses: dict[str, Pose] = {}
     closed, t = False, 0.0
-    for frame in log.frames:
-        poses.update(frame.poses)
-        closed, t = frame.gripper_closed, frame.t_s
-    return Scene(str(path), log.header, Observation(t, MappingProxyType(poses), closed))
+    for frame in records:
+        if isinstance(frame, Observation):
+            poses.update(frame.poses)
+            closed, t = frame.gripper_closed, frame.t_s
+    return Scene(str(path), header, Observation(t, MappingProxyType(poses), closed))
 
 
 def format_scene(scene: Scene) -> str:

@@ -15,7 +15,7 @@ order (a cylinder is tagged on its top only). :func:`tag_placements` lists them;
 (:func:`add_tag_plates`), the textures (:func:`tag_assets`), the in-memory :class:`~onedemo.vision.markers.MarkerMap`
 (:func:`marker_map`) and the text of ``markers.yaml`` (:func:`format_markers`), so the file always matches the
 rendered cell. :func:`add_camera` adds the fixed camera that looks at the tags, placed as
-:mod:`onedemo.sim.camera_rig` describes (which also derives its calibration).
+:mod:`onedemo.sim.aruco_camera` describes (which also derives its calibration).
 """
 
 from __future__ import annotations

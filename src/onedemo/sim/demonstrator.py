@@ -9,7 +9,7 @@ demonstration (:meth:`VirtualTeacher.pick_and_place`) does both halves in one se
 demonstration from the ``numpy.random.Generator`` passed in (:class:`Variation`): approach height, release
 clearance, small grasp and release offsets and yaw, speed, pauses, and up to a few extra via waypoints on the way
 across. Frames are recorded at ``rate_hz`` from
-the physics state through :func:`onedemo.sim.camera.observe`, with camera-like noise by default (σ 2 mm, 1°,
+the physics state through :func:`onedemo.sim.perception.perceive`, with camera-like noise by default (σ 2 mm, 1°,
 2 % of detections dropped), so the result is a DESIGN.md §3 log (:meth:`VirtualTeacher.write`).
 """
 
@@ -21,12 +21,14 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from onedemo.demo.log import Event, EventKind, Record, write_log
-from onedemo.demo.synthetic import TOOL_DOWN, Noise, Segments, teach_paper_skills
-from onedemo.geometry import Pose
+from onedemo.demo.log import write_log
+from onedemo.demo.teacher import Segments, teach_paper_skills
+from onedemo.geometry import TOOL_DOWN, Pose
+from onedemo.scene.codec import Event, EventKind, Record
 from onedemo.scene.model import Observation
-from onedemo.sim.camera import observe
+from onedemo.scene.noise import Noise
 from onedemo.sim.cell import Cell
+from onedemo.sim.perception import perceive
 
 
 @dataclass(frozen=True)
@@ -214,7 +216,7 @@ class VirtualTeacher(Segments):
         if cell.t_s + 1e-9 < self._next_frame_s:
             return
         self._next_frame_s += self.period_s
-        frame: Observation = observe(cell, self.noise, self.rng)
+        frame: Observation = perceive(cell, self.noise, self.rng)
         self.records.append(frame)
 
 

@@ -54,7 +54,7 @@ class CellConfig:
         settle_s: Physics time run after building the cell so that objects come to rest.
         table_margin_m: Table extent beyond the outermost node.
         aruco: ArUco tags on the gripper and the objects, and the fixed camera that sees them
-            (:mod:`onedemo.sim.aruco`, :mod:`onedemo.sim.camera_rig`); ``None``: no tags, no such camera.
+            (:mod:`onedemo.sim.aruco`, :mod:`onedemo.sim.aruco_camera`); ``None``: no tags, no such camera.
     """
 
     timestep_s: float = 0.002

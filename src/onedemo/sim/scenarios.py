@@ -4,7 +4,7 @@
 paper's Fig. 6 layout (green on yellow on spot_1, red on spot_2, spot_3 free), writes the log and learns one
 skill per segment with onedemo's own extraction, named ``unstack``, ``place``, ``pick`` and ``stack``.
 :func:`teach_through_camera` does the same in a cell of ArUco-tagged cubes and learns from what its fixed camera
-sees (:mod:`onedemo.sim.camera_recorder`), alongside the exact log recorded during the same demonstration.
+sees (:mod:`onedemo.sim.aruco_recorder`), alongside the exact log recorded during the same demonstration.
 :func:`tower_poses` stacks the three cubes in a given order on a spot, for planning problems nobody
 demonstrated such as reversing a tower onto another spot.
 """
@@ -18,15 +18,17 @@ from types import MappingProxyType
 
 import numpy as np
 
-from onedemo.demo.log import Event, read_log, write_log
+from onedemo.demo.log import read_log, write_log
 from onedemo.demo.segment import segments
-from onedemo.demo.synthetic import TOOL_DOWN, Noise, paper_cell
-from onedemo.geometry import Pose
+from onedemo.geometry import TOOL_DOWN, Pose
+from onedemo.scene.cells import paper_cell
+from onedemo.scene.codec import Event
 from onedemo.scene.files import Scene
 from onedemo.scene.model import Header, Observation
+from onedemo.scene.noise import Noise
 from onedemo.sim.aruco import ArucoConfig, format_markers
-from onedemo.sim.camera_recorder import CameraRecorder, CameraTiming
-from onedemo.sim.camera_rig import camera_of
+from onedemo.sim.aruco_camera import camera_of
+from onedemo.sim.aruco_recorder import CameraRecorder, CameraTiming
 from onedemo.sim.cell import Cell
 from onedemo.sim.demonstrator import CAMERA_NOISE, HUMAN, Variation, VirtualTeacher, demonstrate_paper_skills
 from onedemo.sim.mjcf import CellConfig

@@ -10,7 +10,6 @@ result carries its provenance.
 
 from __future__ import annotations
 
-import hashlib
 from collections.abc import Collection
 from pathlib import Path
 
@@ -94,16 +93,12 @@ def observed_facts(segment: Segment) -> tuple[frozenset[Triplet], frozenset[Trip
 
 
 def _provenance(segment: Segment) -> Provenance:
-    try:
-        digest = hashlib.sha256(Path(segment.source).read_bytes()).hexdigest()
-    except OSError:
-        digest = ""
     return Provenance(
         Path(segment.source).name,
-        digest,
+        segment.log_sha256,
         segment.index,
-        segment.t_start,
-        segment.t_stop,
+        segment.t_start_s,
+        segment.t_stop_s,
         segment.before.t_s,
         segment.after.t_s,
         segment.line,

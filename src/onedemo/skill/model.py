@@ -95,8 +95,8 @@ class Provenance:
     log: str
     log_sha256: str
     segment: int
-    t_start: float
-    t_stop: float
+    t_start_s: float
+    t_stop_s: float
     t_k: float
     t_k_lambda: float
     line: int
@@ -175,8 +175,8 @@ def _provenance_json(p: Provenance) -> dict[str, Any]:
         "log_sha256": p.log_sha256,
         "segment": p.segment,
         "line": p.line,
-        "t_start": p.t_start,
-        "t_stop": p.t_stop,
+        "t_start": p.t_start_s,
+        "t_stop": p.t_stop_s,
         "t_k": p.t_k,
         "t_k_lambda": p.t_k_lambda,
     }

@@ -14,8 +14,8 @@ from types import MappingProxyType
 
 import numpy as np
 
-from onedemo.demo.synthetic import TOOL_DOWN, paper_cell
-from onedemo.geometry import Pose
+from onedemo.geometry import TOOL_DOWN, Pose
+from onedemo.scene.cells import paper_cell
 from onedemo.scene.files import Scene
 from onedemo.scene.model import Header, Observation
 

@@ -167,7 +167,7 @@ def demonstrate(volunteer: Volunteer, folder: Path, rng: np.random.Generator) ->
         teacher.idle(float(rng.uniform(0.3, 1.0)))
     path = teacher.write(folder / f"volunteer_{volunteer.index}.jsonl")
     log = read_log(path)
-    return Demonstration(volunteer, str(path), sum(s.t_stop - s.t_start for s in segments(log)))
+    return Demonstration(volunteer, str(path), sum(s.t_stop_s - s.t_start_s for s in segments(log)))
 
 
 def _perform(teacher: Any, action: Action) -> None:

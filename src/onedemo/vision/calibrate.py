@@ -21,10 +21,10 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from onedemo.errors import VisionError
 from onedemo.geometry import FloatArray, Pose
 from onedemo.vision.camera import Camera
 from onedemo.vision.detect import aruco_dictionary
-from onedemo.vision.errors import VisionError
 
 Image = NDArray[np.uint8]
 

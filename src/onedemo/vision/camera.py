@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from onedemo.errors import VisionError
 from onedemo.geometry import FloatArray, Pose
 from onedemo.jsonfile import write_atomic
-from onedemo.vision.errors import VisionError
-from onedemo.vision.yamlfile import Fields, load_yaml_map
+from onedemo.scene.yamlfile import Fields, load_yaml_map
 
 CAMERA_FORMAT = "onedemo-camera"
 

@@ -5,7 +5,7 @@ Keys: ``space`` starts and stops a skill, ``w`` saves a waypoint, ``g`` toggles 
 ``Esc`` ends the recording (an open segment is then stopped). :class:`Buttons` is the pure state machine behind
 the keys, so it is tested without a window; :func:`record_live` drives it from OpenCV's ``imshow``/``waitKey``.
 OpenCV builds without a GUI (the headless wheels) cannot show the window: :func:`check_gui` turns that into a
-clear :class:`~onedemo.vision.errors.VisionError` instead of a crash.
+clear :class:`~onedemo.errors.VisionError` instead of a crash.
 """
 
 from __future__ import annotations
@@ -18,11 +18,11 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from onedemo.demo.log import Event
+from onedemo.demo.events import EventScript, GripperChange
+from onedemo.errors import VisionError
+from onedemo.scene.codec import Event
 from onedemo.vision.camera import Camera
 from onedemo.vision.detect import Detection, MarkerDetector, locate
-from onedemo.vision.errors import VisionError
-from onedemo.vision.events import EventScript, GripperChange
 from onedemo.vision.markers import MarkerMap
 from onedemo.vision.record import Sightings, camera2world_of
 from onedemo.vision.source import check_size, open_device

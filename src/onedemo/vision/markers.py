@@ -15,10 +15,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 
+from onedemo.errors import VisionError
 from onedemo.geometry import Pose
 from onedemo.scene.model import GRIPPER, Header, Node
-from onedemo.vision.errors import VisionError
-from onedemo.vision.yamlfile import Fields, load_yaml_map, node_from
+from onedemo.scene.yamlfile import Fields, load_yaml_map, node_from
 
 DICTIONARIES = (
     "DICT_4X4_50",

@@ -5,7 +5,7 @@ parts). For each frame, the :class:`~onedemo.vision.detect.MarkerDetector` finds
 :func:`~onedemo.vision.detect.locate` maps them to object poses in the world through the markers' offsets and the
 camera's extrinsics. When the recording is complete, each object's track goes through the outlier filter of
 :mod:`onedemo.vision.tracks`; the surviving poses become the frames of a DESIGN.md §3 log, interleaved with the
-button presses and gripper state of an :class:`~onedemo.vision.events.EventScript` (from an events file, or the
+button presses and gripper state of an :class:`~onedemo.demo.events.EventScript` (from an events file, or the
 keys pressed live). Objects not seen in a frame are left out of it.
 """
 
@@ -19,13 +19,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from onedemo.demo.log import Record
+from onedemo.demo.events import EventScript, merge
+from onedemo.errors import VisionError
 from onedemo.geometry import Pose
+from onedemo.scene.codec import Record
 from onedemo.scene.model import Header, Observation
 from onedemo.vision.camera import Camera
 from onedemo.vision.detect import MarkerDetector, locate
-from onedemo.vision.errors import VisionError
-from onedemo.vision.events import EventScript, merge
 from onedemo.vision.markers import MarkerMap
 from onedemo.vision.tracks import FilterSettings, Sample, TrackReport, filter_track
 
@@ -61,7 +61,7 @@ def camera2world_of(camera: Camera, where: str) -> Pose:
     return camera.camera2world
 
 
-def observe(frames: Iterable[tuple[float, NDArray[np.uint8]]], camera: Camera, markers: MarkerMap) -> Sightings:
+def detect_objects(frames: Iterable[tuple[float, NDArray[np.uint8]]], camera: Camera, markers: MarkerMap) -> Sightings:
     """Detects and locates the tagged objects in every frame."""
     detector = MarkerDetector(markers, camera)
     camera2world = camera2world_of(camera, "camera.yaml")

@@ -4,7 +4,7 @@ Every source yields ``(t_s, image)`` pairs with ``t_s`` measured from the first 
 index divided by its frame rate (the container's rate, or ``fps`` when it has none); an image folder is read in
 sorted file-name order at ``fps`` frames per second. Each source checks that the frames have the size given in
 ``camera.yaml`` (the intrinsics hold for that size only) and turns unreadable input into a
-:class:`~onedemo.vision.errors.VisionError`.
+:class:`~onedemo.errors.VisionError`.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from onedemo.vision.errors import VisionError
+from onedemo.errors import VisionError
 
 Image = NDArray[np.uint8]
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")

@@ -1,8 +1,8 @@
 """A camera-like view of the cell: the exact state with perception noise and dropped detections.
 
 Each observed node's position gets Gaussian noise of σ ``position_m`` per axis and its orientation a random
-rotation vector of σ ``rotation_rad`` per axis (the noise model of :class:`onedemo.demo.synthetic.Noise`); each
-detection is dropped with probability ``drop``, so the node keeps its last pose in the network, as DESIGN.md §3
+rotation vector of σ ``rotation_rad`` per axis (the noise model of :class:`onedemo.scene.noise.Noise`); each
+detection is dropped with probability ``drop``, so the node keeps its last pose in the network, as docs/formats.md
 says for a node missing from a frame. The gripper state is the robot's own signal and is never dropped.
 """
 
@@ -11,15 +11,14 @@ from __future__ import annotations
 from types import MappingProxyType
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
-from onedemo.demo.synthetic import Noise
 from onedemo.geometry import Pose
 from onedemo.scene.model import Observation
+from onedemo.scene.noise import Noise, jitter
 from onedemo.sim.cell import Cell
 
 
-def observe(cell: Cell, noise: Noise | None, rng: np.random.Generator | None) -> Observation:
+def perceive(cell: Cell, noise: Noise | None, rng: np.random.Generator | None) -> Observation:
     """What the camera reports now: the cell's exact observation, perturbed when ``noise`` is given.
 
     Args:
@@ -41,11 +40,3 @@ def observe(cell: Cell, noise: Noise | None, rng: np.random.Generator | None) ->
             continue
         seen[name] = jitter(exact.poses[name], noise, rng)
     return Observation(exact.t_s, MappingProxyType(seen), exact.gripper_closed)
-
-
-def jitter(pose: Pose, noise: Noise, rng: np.random.Generator) -> Pose:
-    """The pose moved by Gaussian position noise and a small random rotation."""
-    position = np.asarray(pose.position) + rng.normal(0.0, noise.position_m, 3)
-    delta = Rotation.from_rotvec(rng.normal(0.0, noise.rotation_rad, 3))
-    quat = (delta * Rotation.from_quat(pose.quaternion)).as_quat()
-    return Pose.from_list([*position, *quat])

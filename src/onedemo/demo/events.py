@@ -23,11 +23,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 
-from onedemo.demo.log import EVENTS, Event, Record
+from onedemo.errors import VisionError
 from onedemo.geometry import Pose
 from onedemo.jsonfile import is_number, parse_json_line, read_text
+from onedemo.scene.codec import EVENTS, Event, Record, check_events
 from onedemo.scene.model import Observation
-from onedemo.vision.errors import VisionError
 
 
 @dataclass(frozen=True)
@@ -90,23 +90,8 @@ def read_events(path: Path | str) -> EventScript:
             gripper.append(GripperChange(t, closed))
         else:
             raise VisionError(str(path), n, "expected a field 'event' or 'gripper_closed', found neither")
-    check_buttons(events, lines, str(path))
+    check_events(events, lines, str(path), VisionError, frames_between=False)
     return EventScript(str(path), tuple(events), tuple(gripper), tuple(lines))
-
-
-def check_buttons(events: Sequence[Event], lines: Sequence[int], source: str) -> None:
-    """Checks that starts and stops alternate and waypoints fall inside a segment."""
-    open_line = 0
-    for event, line in zip(events, lines, strict=True):
-        if event.kind == "start" and open_line:
-            raise VisionError(
-                source, line, f"field 'event': expected stop, found a start inside the segment of line {open_line}"
-            )
-        if event.kind != "start" and not open_line:
-            raise VisionError(source, line, f"field 'event': expected start, found a {event.kind} outside a segment")
-        open_line = line if event.kind == "start" else (0 if event.kind == "stop" else open_line)
-    if open_line:
-        raise VisionError(source, open_line, "field 'event': expected a stop for this start, found the end of the file")
 
 
 def gripper_at(changes: Sequence[GripperChange], t_s: float, initial: bool = False) -> bool:

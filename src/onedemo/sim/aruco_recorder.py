@@ -2,7 +2,7 @@
 
 :class:`CameraRecorder` is an observer of a tagged :class:`~onedemo.sim.cell.Cell` (called after every physics
 step). Every ``1 / rate_hz`` seconds of simulated time it renders the fixed ArUco camera of
-:mod:`onedemo.sim.camera_rig` and runs onedemo's own detection on the image, exactly as ``onedemo record`` does on a
+:mod:`onedemo.sim.aruco_camera` and runs onedemo's own detection on the image, exactly as ``onedemo record`` does on a
 real camera's frames: :class:`~onedemo.vision.detect.MarkerDetector` (ArUco corners, ``SOLVEPNP_IPPE_SQUARE``) and
 :func:`~onedemo.vision.detect.locate` (marker offsets of :func:`onedemo.sim.aruco.marker_map`, the exact extrinsics,
 one joint PnP when an object shows several tags). Before locating, a tag seen more than ``max_view_deg`` (70°)
@@ -17,7 +17,7 @@ Two signals come from the robot, not from the camera, as in the paper's cell: th
 forward kinematics; the gripper's own tag is often out of view when the arm is high) and the gripper state (the
 gripper button), whose changes are noted at the physics step they happen. When the demonstration is over,
 :meth:`CameraRecorder.records` runs each object's track through the outlier filter of :mod:`onedemo.vision.tracks`
-and merges the frames with the teacher's button presses (:func:`onedemo.vision.events.merge`) into the records of
+and merges the frames with the teacher's button presses (:func:`onedemo.demo.events.merge`) into the records of
 a DESIGN.md §3 log; an object dropped by the filter or not seen is left out of that frame. :func:`observe_scene`
 takes a single frame of a still cell as a scene (the initial state of a planning problem, seen by the camera).
 """
@@ -31,15 +31,15 @@ from types import MappingProxyType
 
 import numpy as np
 
-from onedemo.demo.log import Event, Record
+from onedemo.demo.events import EventScript, GripperChange, merge
 from onedemo.geometry import Pose
+from onedemo.scene.codec import Event, Record
 from onedemo.scene.files import Scene
 from onedemo.scene.model import Observation
 from onedemo.sim.aruco import marker_map
-from onedemo.sim.camera_rig import CameraRenderer, aruco_of, camera_of
+from onedemo.sim.aruco_camera import CameraRenderer, aruco_of, camera_of
 from onedemo.sim.cell import Cell
 from onedemo.vision.detect import Detection, MarkerDetector, locate
-from onedemo.vision.events import EventScript, GripperChange, merge
 from onedemo.vision.tracks import FilterSettings, Sample, TrackReport, filter_track
 
 MAX_VIEW_DEG = 70.0
