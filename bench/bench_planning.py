@@ -18,7 +18,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from onedemo.cli.learn import learn
+from onedemo.app.learn import learn_into_library
 from onedemo.demo.log import write_log
 from onedemo.demo.synthetic import KinematicTeacher
 from onedemo.demo.teacher import teach_paper_skills
@@ -115,7 +115,7 @@ def main() -> None:
         teacher = KinematicTeacher(header, poses)
         teach_paper_skills(teacher)
         write_log(Path(folder) / "teach.jsonl", header, teacher.records)
-        learn([Path(folder) / "teach.jsonl"], Path(folder) / "lib", [])
+        learn_into_library([Path(folder) / "teach.jsonl"], Path(folder) / "lib")
         skills = load_library(Path(folder) / "lib").skills
     rng = np.random.default_rng(7)
     print(f"{'cubes':>5} {'planner':>14} {'learned s':>10} {'hand s':>10} {'ratio':>6}  solved")

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from onedemo.app.scenarios import teach_in_physics, tower_poses
 from onedemo.codegen.program import format_drl_program, program_from_plan
 from onedemo.planning.task import Step
 from onedemo.scene.cells import paper_cell
@@ -23,7 +24,6 @@ from onedemo.sim.contract import StepBinding
 from onedemo.sim.demonstrator import VirtualTeacher, demonstrate_paper_skills
 from onedemo.sim.executor import execute
 from onedemo.sim.render import RenderError, save_png
-from onedemo.sim.scenarios import teach_in_physics, tower_poses
 
 REVERSAL = [
     ("unstack", ("gripper", "green", "red")),

@@ -4,7 +4,7 @@ Three measurements on the paper's cell with tagged cubes (:mod:`onedemo.sim.aruc
 ``time.perf_counter`` in one process: rendering the fixed camera to a grey image (one reused offscreen context,
 no shadows, reflections or skybox), detecting and locating the tags of one rendered frame
 (:class:`~onedemo.vision.detect.MarkerDetector`, :func:`~onedemo.vision.detect.locate`), and the whole taught
-demonstration recorded through the camera at 10 Hz (:func:`onedemo.sim.scenarios.teach_through_camera`: physics,
+demonstration recorded through the camera at 10 Hz (:func:`onedemo.app.scenarios.teach_through_camera`: physics,
 teacher, rendering, detection, filtering, learning), with the mean and largest position error of the cubes against
 the exact log. Also the cost of building a tagged cell (texture generation included). Run
 ``python bench/bench_sim_camera.py [--frames N]``.
@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from onedemo.app.scenarios import teach_through_camera
 from onedemo.demo.log import read_log
 from onedemo.scene.cells import paper_cell
 from onedemo.sim.aruco import ArucoConfig, marker_map
@@ -27,7 +28,6 @@ from onedemo.sim.aruco_recorder import facing_camera
 from onedemo.sim.cell import Cell
 from onedemo.sim.mjcf import CellConfig
 from onedemo.sim.render import RenderError
-from onedemo.sim.scenarios import teach_through_camera
 from onedemo.vision.detect import MarkerDetector, locate
 
 

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from onedemo.app.campaign import _demonstrate_job, run_campaign
 from onedemo.planning.assembly import assemble
 from onedemo.planning.planners import get_planner
 from onedemo.planning.session import assembled_domain, task_between
@@ -29,7 +30,7 @@ from onedemo.planning.task import PlanningTask
 from onedemo.scene.files import scene_network
 from onedemo.scene.predicates import default_predicates
 from onedemo.study.arrangement import scene_of
-from onedemo.study.campaign import VARIANTS, _demonstrate_job, run_campaign
+from onedemo.study.results import VARIANTS
 from onedemo.study.volunteers import make_volunteers
 
 

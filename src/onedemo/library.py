@@ -1,23 +1,22 @@
-"""The skill library on disk (DESIGN.md §6).
+"""The skill library on disk (docs/formats.md, "The skill library").
 
 ``LIB/domain.pddl`` holds every kept skill; ``LIB/skills/<skill>.json`` is each skill's full record and
 ``LIB/skills/<skill>.drl`` its Doosan DRL function. :func:`load_library` validates every record and names
-the file and field of a bad one. :func:`save_library` renders every file first and only then writes each
-atomically, so a failure while learning (bad input, a bad record) leaves the library exactly as it was.
+the file and field of a bad one. :func:`save_library` is given every file already rendered (the records it
+serialises itself; the domain and the programs come from the planning and code layers above, through
+:func:`onedemo.app.learn.save_skills`) and only then writes each atomically, so a failure while learning
+(bad input, a bad record) leaves the library exactly as it was.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from onedemo.codegen.drl import drl_skill_file
 from onedemo.errors import LibraryError
 from onedemo.jsonfile import dumps, read_text, write_atomic
-from onedemo.planning.pddl import format_domain
-from onedemo.scene.predicates import PredicateSet, default_predicates
 from onedemo.skill.model import Skill, skill_from_json
 
 DOMAIN_FILE = "domain.pddl"
@@ -74,21 +73,22 @@ def load_library(path: Path | str, must_exist: bool = True) -> Library:
     return Library(path, tuple(sorted(skills, key=lambda s: s.name)))
 
 
-def render_library(skills: Sequence[Skill], predicates: PredicateSet | None = None) -> dict[str, str]:
-    """Every file of a library, relative path → text."""
-    predicates = predicates or default_predicates()
-    files = {DOMAIN_FILE: format_domain(skills, predicates)}
-    for skill in skills:
-        files[f"{SKILLS_DIR}/{skill.name}.json"] = dumps(skill.to_json())
-        files[f"{SKILLS_DIR}/{skill.name}.drl"] = drl_skill_file(skill)
-    return files
+def save_library(path: Path | str, skills: Sequence[Skill], rendered: Mapping[str, str]) -> Library:
+    """Writes the library folder: every skill record and the rendered files, each atomically, the domain last.
 
+    Args:
+        path: The library folder.
+        skills: Every skill the library keeps.
+        rendered: The other files, relative path → text (``domain.pddl``, ``skills/<skill>.drl``).
 
-def save_library(path: Path | str, skills: Sequence[Skill], predicates: PredicateSet | None = None) -> Library:
-    """Writes the library folder: all files rendered first, then each written atomically."""
+    Raises:
+        LibraryError: The folder cannot be written.
+    """
     path = Path(path)
     ordered = tuple(sorted(skills, key=lambda s: s.name))
-    files = render_library(ordered, predicates)
+    files = dict(rendered)
+    for skill in ordered:
+        files[f"{SKILLS_DIR}/{skill.name}.json"] = dumps(skill.to_json())
     try:
         for relative, text in sorted(files.items(), key=lambda kv: kv[0] == DOMAIN_FILE):
             write_atomic(path / relative, text)

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from types import MappingProxyType
 
-from onedemo.cli.learn import learn
+from onedemo.app.learn import learn_into_library
 from onedemo.demo.log import write_log
 from onedemo.demo.synthetic import KinematicTeacher
 from onedemo.geometry import Pose
@@ -73,5 +73,5 @@ def teach(folder: Path, unstack: bool = True) -> list[Skill]:
     teacher.idle(0.5)
     log = folder / "teach.jsonl"
     write_log(log, header, teacher.records)
-    learn([log], folder / "lib", [])
+    learn_into_library([log], folder / "lib")
     return list(load_library(folder / "lib").skills)

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
+from onedemo.app.learn import save_skills
 from onedemo.cli import show
 from onedemo.demo.log import read_log
 from onedemo.demo.segment import segments
-from onedemo.library import save_library
 from onedemo.planning.assembly import assemble, canonical
 from onedemo.skill.extract import extract
 from onedemo.skill.model import Literal, Skill
@@ -80,7 +80,7 @@ def test_show_says_which_demonstrations_each_kept_skill_came_from(
 ) -> None:
     stack = next(s for s in skills if s.name == "stack_cube_on_cube")
     twin = _renamed(stack, {"gripper": "g", "cube1": "top", "cube2": "bottom"}, "stack_cube_on_cube_2")
-    save_library(tmp_path / "lib", [*skills, twin])
+    save_skills(tmp_path / "lib", [*skills, twin])
     assert show.run(argparse.Namespace(library=tmp_path / "lib")) == 0
     out = capsys.readouterr().out
     assert "5 skill(s)" in out and "4 after merging duplicates" in out

@@ -11,8 +11,8 @@ from types import MappingProxyType
 
 import pytest
 
+from onedemo.app.learn import learn_into_library
 from onedemo.cli import plan as plan_command
-from onedemo.cli.learn import learn
 from onedemo.demo.log import write_log
 from onedemo.demo.synthetic import KinematicTeacher
 from onedemo.errors import InputError
@@ -131,7 +131,7 @@ def test_names_with_spaces_quotes_unicode_and_keywords_never_break_pddl_or_code(
     teacher.pick(b)
     teacher.place(a)
     write_log(tmp_path / "teach.jsonl", header, teacher.records)
-    learn([tmp_path / "teach.jsonl"], tmp_path / "lib", [])
+    learn_into_library([tmp_path / "teach.jsonl"], tmp_path / "lib")
     spot_poses = {name: fixed[name] for name in spots}
     init = arrangement_scene(header, spot_poses, [(a, c), (b,), ()])
     goal = arrangement_scene(header, spot_poses, [(), (b, a), (c,)])

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from onedemo.app.scenarios import scene_of, teach_through_camera, tower_poses
 from onedemo.cli import main
 from onedemo.demo.log import read_log
 from onedemo.geometry import Pose
@@ -19,7 +20,6 @@ from onedemo.sim.aruco_camera import CameraRenderer, camera_of
 from onedemo.sim.aruco_recorder import CameraRecorder, facing_camera, observe_scene
 from onedemo.sim.cell import Cell
 from onedemo.sim.mjcf import CellConfig, build_mjcf, mjcf_assets
-from onedemo.sim.scenarios import scene_of, teach_through_camera, tower_poses
 from onedemo.skill.model import Skill
 from onedemo.vision.camera import load_camera, write_camera
 from onedemo.vision.detect import Detection, MarkerDetector, marker_corners

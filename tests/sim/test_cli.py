@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from onedemo.app.learn import save_skills
+from onedemo.app.scenarios import scene_of, teach_in_physics, tower_poses
 from onedemo.cli import main
-from onedemo.library import save_library
 from onedemo.scene.files import read_scene, scene_network, write_scene
-from onedemo.sim.scenarios import scene_of, teach_in_physics, tower_poses
 
 
 @pytest.fixture(scope="module")
@@ -18,7 +18,7 @@ def plan_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A folder written by `onedemo plan` for a tower reversal, with skills taught in physics."""
     root = tmp_path_factory.mktemp("plan")
     skills = teach_in_physics(root / "teach.jsonl", np.random.default_rng(9), names=None)
-    save_library(root / "lib", list(skills.values()))
+    save_skills(root / "lib", list(skills.values()))
     write_scene(root / "init.json", scene_of(*tower_poses(["yellow", "red", "green"], "spot_2"), source="init"))
     write_scene(root / "goal.json", scene_of(*tower_poses(["green", "red", "yellow"], "spot_1"), source="goal"))
     args = ["plan", "--library", str(root / "lib"), "--init", str(root / "init.json")]

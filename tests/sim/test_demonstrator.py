@@ -5,6 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from onedemo.app.scenarios import teach_in_physics
 from onedemo.demo.log import read_log
 from onedemo.demo.segment import segments
 from onedemo.scene.cells import paper_cell
@@ -12,7 +13,6 @@ from onedemo.scene.codec import Event
 from onedemo.scene.model import Observation
 from onedemo.sim.cell import Cell
 from onedemo.sim.demonstrator import NO_VARIATION, VirtualTeacher, demonstrate_paper_skills
-from onedemo.sim.scenarios import teach_in_physics
 from onedemo.skill.extract import extract
 from onedemo.skill.model import Literal, Skill
 

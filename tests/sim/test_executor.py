@@ -6,13 +6,13 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pytest
 
+from onedemo.app.scenarios import teach_in_physics, tower_poses
 from onedemo.codegen.program import format_drl_program, program_from_plan
 from onedemo.geometry import Pose
 from onedemo.planning.task import Step
 from onedemo.sim.cell import Cell
 from onedemo.sim.contract import StepBinding, contract_of, contracts_from_drl
 from onedemo.sim.executor import ExecutorConfig, Status, execute
-from onedemo.sim.scenarios import teach_in_physics, tower_poses
 from onedemo.skill.model import Literal, Skill
 
 G = "gripper"

@@ -1,4 +1,7 @@
-"""``onedemo learn LOG… --library LIB``: learn every segment of the logs into the library."""
+"""``onedemo learn LOG… --library LIB``: learn every segment of the logs into the library, and print each skill.
+
+The learning itself is :func:`onedemo.app.learn.learn_into_library`; this module parses and prints.
+"""
 
 from __future__ import annotations
 
@@ -7,13 +10,9 @@ from pathlib import Path
 
 from rich.console import Console
 
-from onedemo.demo.log import read_log
-from onedemo.demo.segment import segments
-from onedemo.library import load_library, save_library
-from onedemo.names import code_identifier
+from onedemo.app.learn import learn_into_library
 from onedemo.planning.pddl import format_action
 from onedemo.skill.explain import describe
-from onedemo.skill.extract import extract
 from onedemo.skill.model import Skill
 
 
@@ -29,27 +28,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def learn(logs: list[Path], library: Path, names: list[str], split: bool = False) -> list[Skill]:
-    """Reads every log first, then extracts every segment and writes the library once."""
-    current = load_library(library, must_exist=False)
-    parsed = [read_log(path) for path in logs]
-    skills = list(current.skills)
-    learned: list[Skill] = []
-    chosen = [code_identifier(n) for n in names]
-    for log in parsed:
-        for segment in segments(log, split=split):
-            name = chosen.pop(0) if chosen else None
-            skill = extract(segment, taken=[s.name for s in skills], name=name)
-            skills.append(skill)
-            learned.append(skill)
-    save_library(library, skills)
-    return learned
-
-
 def run(args: argparse.Namespace) -> int:
     """Learns and prints each skill."""
     console = Console(highlight=False, soft_wrap=True)
-    learned = learn(args.logs, args.library, args.name, args.split)
+    learned = learn_into_library(args.logs, args.library, args.name, args.split).learned
     if not learned:
         console.print("no start/stop segment in the logs: nothing learned")
     for skill in learned:

@@ -1,7 +1,7 @@
 """``onedemo plan --library LIB --init SCENE --goal SCENE --out DIR``: plan with taught skills.
 
-Reads the library and the scenes, plans (:func:`onedemo.planning.session.plan_scenes`), writes the output
-folder (:func:`onedemo.planning.folder.write_plan_folder`) and prints the plan as numbered steps in words.
+Plans into the output folder (:func:`onedemo.app.plan.plan_into_folder`) and prints the plan as numbered steps
+in words.
 Exit 0 with a valid plan, 1 when there is none (the reason is printed, in words and in PDDL), 2 on bad input.
 """
 
@@ -14,11 +14,9 @@ from pathlib import Path
 from rich.console import Console
 from rich.markup import escape
 
-from onedemo.library import load_library
-from onedemo.planning.folder import step_words, write_plan_folder
+from onedemo.app.plan import plan_into_folder, step_words
 from onedemo.planning.planners import DEFAULT_PLANNER, PLANNERS
-from onedemo.planning.session import DEFAULT_TIMEOUT_S, plan_scenes
-from onedemo.scene.files import read_scene
+from onedemo.planning.session import DEFAULT_TIMEOUT_S
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -37,20 +35,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Plans and writes the output folder."""
     console = Console(highlight=False, soft_wrap=True)
-    library = load_library(args.library)
-    init = read_scene(args.init)
-    goal = read_scene(args.goal) if args.goal is not None else None
-    report = plan_scenes(
-        library.skills,
-        init,
-        goal,
+    report = plan_into_folder(
+        args.library,
+        args.init,
+        args.out,
+        args.goal,
         args.goal_facts,
         planner=args.planner,
         timeout_s=args.timeout_s,
         optimal=args.optimal,
         include_all=args.goal_all,
-    )
-    write_plan_folder(args.out, report, init, goal)
+    ).report
     for merge in report.assembly.merges:
         console.print(f"merged {', '.join(merge.merged)} into {merge.kept} (same conditions up to renaming)")
     if not report.is_solved:

@@ -1,6 +1,6 @@
 """``onedemo simulate DIR [--library LIB] [--closed-loop]``: execute a planned program in the cell, check the goal.
 
-A thin layer over :func:`onedemo.sim.folder.simulate_folder`: prints every step with its checks, the goal
+A thin layer over :func:`onedemo.app.simulate.simulate_folder`: prints every step with its checks, the goal
 verdict and the files written. ``--closed-loop`` gives each skill its frame objects' poses as measured in the
 cell just before it runs, instead of the poses the program predicted at planning time (a camera in the loop).
 Exit 0 when every step passed its checks and the goal holds, 1 when not (the
@@ -19,7 +19,7 @@ from rich.markup import escape
 from onedemo.library import load_library
 
 if TYPE_CHECKING:  # MuJoCo is imported only when a simulation runs, so that other commands never need it
-    from onedemo.sim.folder import SimulationResult
+    from onedemo.app.simulate import SimulationResult
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -38,8 +38,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Simulates the folder and prints the report."""
+    from onedemo.app.simulate import simulate_folder
     from onedemo.sim.executor import ExecutorConfig
-    from onedemo.sim.folder import simulate_folder
 
     console = Console(highlight=False, soft_wrap=True)
     skills = load_library(args.library).skills if args.library is not None else None

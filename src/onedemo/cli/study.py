@@ -1,6 +1,6 @@
 """``onedemo study --out DIR [--volunteers N] [--seed S] [--jobs J] [--quick] [--satisficing]``: the campaign.
 
-Runs :func:`onedemo.study.campaign.run_campaign` with a progress bar, prints the Table 4 analogue and the
+Runs :func:`onedemo.app.campaign.run_campaign` with a progress bar, prints the Table 4 analogue and the
 ablations, and writes ``DIR/report.json``, ``DIR/report.md``, ``DIR/volunteers.png``, ``DIR/ablations.png``
 and the volunteers' logs under ``DIR/logs``. ``--quick`` runs 3 volunteers and three of the variants.
 """
@@ -20,7 +20,7 @@ from rich.table import Table
 
 from onedemo.errors import InputError
 from onedemo.planning.planners import PLANNERS
-from onedemo.study.campaign import QUICK_VARIANTS, STUDY_PLANNER, VARIANTS
+from onedemo.study.results import QUICK_VARIANTS, STUDY_PLANNER, VARIANTS
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -41,7 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Runs the campaign and prints the report."""
-    from onedemo.study.campaign import run_campaign  # MuJoCo is imported only when the study runs
+    from onedemo.app.campaign import run_campaign  # MuJoCo is imported only when the study runs
     from onedemo.study.report import write_report
 
     n = args.volunteers or (3 if args.quick else 8)

@@ -21,7 +21,8 @@ from onedemo.errors import GoalError
 from onedemo.names import pddl_name, type_name
 from onedemo.planning.pddl import Domain
 from onedemo.scene.model import GRIPPER
-from onedemo.scene.network import SemanticNetwork
+from onedemo.scene.network import SemanticNetwork, Triplet
+from onedemo.scene.predicates import is_static
 
 
 @dataclass(frozen=True, order=True)
@@ -107,9 +108,20 @@ def goal_from_network(
                 f"object {name!r}: expected class {init.nodes[name].cls!r} as in the init scene, found {node.cls!r}",
             )
     names = object_names(init, domain)
-    grippers = {n for n, node in goal.nodes.items() if node.kind == GRIPPER}
-    kept = [t for t in goal.facts if include_all or not grippers & set(t.nodes)]
+    kept = goal_triplets(goal, include_all)
     return tuple(sorted(Fact(t.label, tuple(names[n] for n in t.nodes)) for t in kept if t.label in domain.predicates))
+
+
+def goal_triplets(goal: SemanticNetwork, include_all: bool = False) -> list[Triplet]:
+    """The goal rule: the relational facts of a grounded goal scene, sorted.
+
+    Type facts are left out (they are the types, and a goal object keeps its init class), and so is every
+    fact about the gripper — its state is the robot's business, not the goal's — unless ``include_all``.
+    """
+    grippers = {n for n, node in goal.nodes.items() if node.kind == GRIPPER}
+    return sorted(
+        t for t in goal.facts if not is_static(t.label) and (include_all or not grippers.intersection(t.nodes))
+    )
 
 
 def build_problem(domain: Domain, init: SemanticNetwork, goal: Iterable[Fact], name: str = "task") -> Problem:

@@ -26,9 +26,9 @@ import matplotlib.pyplot as plt
 
 from onedemo.jsonfile import dumps, write_atomic
 from onedemo.study.arrangement import Arrangement
-from onedemo.study.campaign import VARIANTS, CampaignResult, Outcome
 from onedemo.study.ceiling import REFERENCE_VERBS, best_case, ceiling, reachable
 from onedemo.study.reference import KINDS, classify
+from onedemo.study.results import VARIANTS, CampaignResult, Outcome
 
 MEASURES = ("planning_success", "plan_valid", "execution_success", "execution_success_closed_loop")
 HEADLINE = "paper"

@@ -18,6 +18,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from onedemo.app.learn import learn_segments
 from onedemo.demo.log import read_log, write_log
 from onedemo.demo.segment import segments
 from onedemo.geometry import TOOL_DOWN, Pose
@@ -32,7 +33,6 @@ from onedemo.sim.aruco_recorder import CameraRecorder, CameraTiming
 from onedemo.sim.cell import Cell
 from onedemo.sim.demonstrator import CAMERA_NOISE, HUMAN, Variation, VirtualTeacher, demonstrate_paper_skills
 from onedemo.sim.mjcf import CellConfig
-from onedemo.skill.extract import extract
 from onedemo.skill.model import Skill
 from onedemo.vision.camera import Camera
 from onedemo.vision.tracks import FilterSettings, TrackReport
@@ -68,11 +68,7 @@ def teach_in_physics(
 
 def learn_log(log_path: Path | str, names: Sequence[str] | None = PAPER_SKILLS) -> dict[str, Skill]:
     """One skill per segment of a log, named from ``names`` in order (or as onedemo derives them)."""
-    skills: dict[str, Skill] = {}
-    for i, segment in enumerate(segments(read_log(log_path))):
-        skill = extract(segment, taken=list(skills), name=names[i] if names is not None else None)
-        skills[skill.name] = skill
-    return skills
+    return {skill.name: skill for skill in learn_segments(segments(read_log(log_path)), names=names or ())}
 
 
 @dataclass(frozen=True)

@@ -4,9 +4,9 @@
 interpreter, binds the steps of ``DIR/plan.json`` to their contracts (from the skill library when one is given,
 else from the ``# pre:`` / ``# effect:`` comments of the program's own skill functions), executes the program
 with every check (:func:`onedemo.sim.executor.execute`), and judges the goal on the final semantic network. The
-goal is the relational facts of ``DIR/goal.json`` grounded by the update function, without type facts and the
-gripper's state (as :func:`onedemo.planning.problem.goal_from_network` builds a problem's goal), together with
-the goal literals ``plan.json`` records. It writes ``DIR/final.json`` (the end state as a scene file) and, when
+goal is the relational facts of ``DIR/goal.json`` grounded by the update function, by the goal rule of
+:func:`onedemo.planning.problem.goal_triplets` (as for a problem's goal), together with the goal literals
+``plan.json`` records. It writes ``DIR/final.json`` (the end state as a scene file) and, when
 offscreen rendering works, ``DIR/start.png`` and ``DIR/end.png``.
 """
 
@@ -17,10 +17,9 @@ from pathlib import Path
 
 from onedemo.errors import ProgramError
 from onedemo.jsonfile import read_text
+from onedemo.planning.problem import goal_triplets
 from onedemo.scene.files import read_scene, scene_network, write_scene
-from onedemo.scene.model import GRIPPER
-from onedemo.scene.network import SemanticNetwork, Triplet
-from onedemo.scene.predicates import is_static
+from onedemo.scene.network import Triplet
 from onedemo.sim.cell import Cell
 from onedemo.sim.contract import Contract, bindings_from_plan, contract_of, contracts_from_drl, goal_from_plan
 from onedemo.sim.executor import ExecutionReport, ExecutorConfig, execute
@@ -105,16 +104,10 @@ def simulate_folder(
 def _goal(folder: Path) -> tuple[tuple[Triplet, bool], ...]:
     literals: set[tuple[Triplet, bool]] = set()
     if (folder / "goal.json").exists():
-        literals.update((fact, True) for fact in goal_facts(scene_network(read_scene(folder / "goal.json"))))
+        literals.update((fact, True) for fact in goal_triplets(scene_network(read_scene(folder / "goal.json"))))
     if (folder / "plan.json").exists():
         literals.update(goal_from_plan(folder / "plan.json") or [])
     return tuple(sorted(literals))
-
-
-def goal_facts(goal: SemanticNetwork) -> list[Triplet]:
-    """The goal facts of a grounded goal scene: relational facts that do not mention a gripper, sorted."""
-    grippers = {name for name, node in goal.nodes.items() if node.kind == GRIPPER}
-    return sorted(t for t in goal.facts if not is_static(t.label) and not grippers.intersection(t.nodes))
 
 
 def _pddl(fact: Triplet, value: bool) -> str:

@@ -11,7 +11,7 @@
    and validated there.
 5. **Execute.** The generated DRL program runs in the physics cell through the restricted interpreter, every
    step's preconditions and effects checked on the live network, and the final network is judged against the
-   goal (:func:`onedemo.sim.folder.simulate_folder`, the code of ``onedemo simulate``). Each program runs
+   goal (:func:`onedemo.app.simulate.simulate_folder`, the code of ``onedemo simulate``). Each program runs
    twice: *open loop*, exactly as written (every frame pose predicted at planning time), and *closed loop*,
    each skill's frame poses read from the cell just before the skill runs, as a camera in the loop would
    give them (``ExecutorConfig.live_frames``). Open loop accumulates the small placement errors of every
@@ -31,129 +31,37 @@ import tempfile
 import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
 
+from onedemo.app.learn import learn_segments
+from onedemo.app.plan import render_plan_folder
 from onedemo.demo.log import DemoLog, read_log
 from onedemo.demo.segment import Segment, run_network, segments
 from onedemo.jsonfile import dumps
 from onedemo.planning.assembly import Assembly, assemble
-from onedemo.planning.folder import render_plan_folder
 from onedemo.planning.pddl import Domain
 from onedemo.planning.session import PlanReport, assembled_domain, plan_task, task_between
 from onedemo.scene.files import Scene, scene_network
 from onedemo.scene.predicates import PredicateSet, default_predicates
-from onedemo.skill.conditions import PAPER, Method
-from onedemo.skill.extract import extract
 from onedemo.skill.model import Skill
 from onedemo.study.arrangement import Arrangement, scene_of
 from onedemo.study.reference import check_plan, classify
+from onedemo.study.results import (
+    STUDY_PLANNER,
+    VARIANTS,
+    CampaignResult,
+    Demonstration,
+    Outcome,
+    Variant,
+    predicates_of,
+)
 from onedemo.study.volunteers import Action, Volunteer, make_volunteers
 
 T = TypeVar("T")
 R = TypeVar("R")
-
-
-@dataclass(frozen=True)
-class Variant:
-    """One way of learning skills from the same logs."""
-
-    name: str
-    words: str
-    method: Method = PAPER
-    split: bool = False
-    hysteresis: bool = True
-    closed_loop: bool = False
-
-
-VARIANTS = (
-    Variant(
-        "paper",
-        "the paper's method: effects Π+ and Π−, preconditions Π− ∪ ε_NoI(Π=), the Fig. 5 tree",
-        closed_loop=True,
-    ),
-    Variant(
-        "split", "the paper's method, non-atomic segments split at the gripper events", split=True, closed_loop=True
-    ),
-    Variant("effects_plus_only", "effects from Π+ only (Alexandrova et al.)", Method(effects="plus_only")),
-    Variant("pre_minus_only", "preconditions from Π− only (Liang et al.)", Method(preconditions="minus_only")),
-    Variant("pre_all", "preconditions from all of Π_k", Method(preconditions="all")),
-    Variant("frame_nearest", "frame = nearest object within 0.4 m, else the world (PR2 PbD)", Method(frame="nearest")),
-    Variant("no_hysteresis", "no hysteresis: exit thresholds equal to enter thresholds", hysteresis=False),
-)
-QUICK_VARIANTS = ("paper", "split", "frame_nearest")
-STUDY_PLANNER = "fast-downward-driver"
-"""Fast Downward by its own driver: the campaign's 1000+ small tasks would spend most of their time in
-unified-planning's PDDL reader otherwise (every found plan is still validated by unified-planning)."""
-
-
-@dataclass(frozen=True)
-class Demonstration:
-    """What one volunteer did: the log and the total time of the demonstrated segments."""
-
-    volunteer: Volunteer
-    log: str
-    duration_s: float
-
-
-@dataclass
-class Outcome:
-    """One (domain, problem) pair of one variant."""
-
-    variant: str
-    volunteer: int
-    init: int
-    goal: int
-    planned: bool = False
-    valid: bool = False
-    executed: bool = False
-    steps: int = 0
-    move_steps: int = 0
-    reason: str = ""
-    missing: tuple[str, ...] = ()
-    failed_step: int | None = None
-    plan: tuple[str, ...] = ()
-    executed_closed_loop: bool | None = None
-    closed_loop_reason: str = ""
-
-    def to_json(self) -> dict[str, Any]:
-        """The outcome as JSON."""
-        return {
-            "variant": self.variant,
-            "volunteer": self.volunteer,
-            "init": self.init,
-            "goal": self.goal,
-            "planned": self.planned,
-            "valid": self.valid,
-            "executed": self.executed,
-            "steps": self.steps,
-            "move_steps": self.move_steps,
-            "reason": self.reason,
-            "missing": list(self.missing),
-            "failed_step": self.failed_step,
-            "plan": list(self.plan),
-            "executed_closed_loop": self.executed_closed_loop,
-            "closed_loop_reason": self.closed_loop_reason,
-        }
-
-
-@dataclass
-class CampaignResult:
-    """Everything the report needs."""
-
-    volunteers: list[Volunteer]
-    demonstrations: list[Demonstration]
-    skills: dict[tuple[str, int], list[Skill]]
-    outcomes: list[Outcome]
-    flips: dict[str, int]
-    variants: tuple[Variant, ...]
-    counts: dict[str, int] = field(default_factory=dict)
-    seconds: dict[str, float] = field(default_factory=dict)
-    planner: str = STUDY_PLANNER
-    optimal: bool = True
 
 
 def demonstrate(volunteer: Volunteer, folder: Path, rng: np.random.Generator) -> Demonstration:
@@ -179,11 +87,6 @@ def _perform(teacher: Any, action: Action) -> None:
         teacher.pick_and_place(action.obj, action.target)
 
 
-def predicates_of(variant: Variant) -> PredicateSet:
-    """The predicate set a variant grounds with."""
-    return default_predicates() if variant.hysteresis else default_predicates().without_hysteresis()
-
-
 def learn(
     log: DemoLog, variant: Variant, cache: dict[tuple[str, bool, bool], list[Segment]] | None = None
 ) -> list[Skill]:
@@ -192,10 +95,7 @@ def learn(
     cache = {} if cache is None else cache
     if key not in cache:
         cache[key] = segments(log, predicates_of(variant), split=variant.split)
-    skills: list[Skill] = []
-    for segment in cache[key]:
-        skills.append(extract(segment, taken=[s.name for s in skills], method=variant.method))
-    return skills
+    return learn_segments(cache[key], method=variant.method)
 
 
 def spurious_flips(log: DemoLog, predicates: PredicateSet, window_s: float = 0.5) -> int:
@@ -278,8 +178,8 @@ Run = tuple[bool, str, int | None]
 
 def _execute_job(args: tuple[PlanReport, Scene, Scene, tuple[Skill, ...], bool]) -> tuple[Run, Run | None]:
     """Writes the plan folder of ``onedemo plan`` and runs it open loop, then (when asked) closed loop."""
+    from onedemo.app.simulate import simulate_folder
     from onedemo.sim.executor import ExecutorConfig
-    from onedemo.sim.folder import simulate_folder
 
     report, init, goal, skills, closed_loop = args
     files = render_plan_folder(report, init, goal)

@@ -1,4 +1,7 @@
-"""The output folder of ``onedemo plan`` (DESIGN.md §7), and the plan told in words.
+"""Planning into a folder: the use case behind ``onedemo plan``, the folder it writes, and the plan told in words.
+
+:func:`plan_into_folder` reads the library and the scenes, plans with :func:`onedemo.planning.session.plan_scenes`
+and writes the output folder (``docs/formats.md``, "The plan folder").
 
 Always written: ``domain.pddl`` (the assembled domain the plan is for), ``problem.pddl``, ``planner.log``
 and the scenes as ``init.json`` and ``goal.json`` (when the goal is a scene). With a valid plan also
@@ -10,6 +13,7 @@ file is rendered first and then written atomically; the text is deterministic.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -17,15 +21,65 @@ from onedemo.codegen.program import format_drl_program, program_from_plan, trans
 from onedemo.codegen.urscript import format_urscript_program
 from onedemo.errors import InputError
 from onedemo.jsonfile import dumps, write_atomic
+from onedemo.library import load_library
 from onedemo.names import original_name
-from onedemo.planning.session import PlanReport
+from onedemo.planning.planners import DEFAULT_PLANNER
+from onedemo.planning.session import DEFAULT_TIMEOUT_S, PlanReport, plan_scenes
 from onedemo.planning.task import Step
-from onedemo.scene.files import Scene, format_scene
+from onedemo.scene.files import Scene, format_scene, read_scene
 from onedemo.scene.model import OBJECT
 from onedemo.scene.predicates import default_predicates
 from onedemo.skill.model import Skill
 
 PLAN_FILES = ("plan.txt", "plan.json", "program.drl", "program.script")
+
+
+@dataclass(frozen=True)
+class PlanOutcome:
+    """What :func:`plan_into_folder` did.
+
+    Attributes:
+        report: The planning report (plan or diagnosis).
+        folder: The output folder.
+        written: The files written, sorted.
+    """
+
+    report: PlanReport
+    folder: Path
+    written: tuple[Path, ...]
+
+
+def plan_into_folder(
+    library: Path | str,
+    init: Path | str,
+    out: Path | str,
+    goal: Path | str | None = None,
+    goal_facts: str | None = None,
+    planner: str = DEFAULT_PLANNER,
+    timeout_s: float = DEFAULT_TIMEOUT_S,
+    optimal: bool = False,
+    include_all: bool = False,
+) -> PlanOutcome:
+    """Plans from the init scene to the goal (a scene, PDDL facts or both) with a library, into ``out``.
+
+    Raises:
+        InputError: The library, a scene or the goal is malformed, or the folder cannot be written.
+    """
+    skills = load_library(library).skills
+    init_scene = read_scene(init)
+    goal_scene = read_scene(goal) if goal is not None else None
+    report = plan_scenes(
+        skills,
+        init_scene,
+        goal_scene,
+        goal_facts,
+        planner=planner,
+        timeout_s=timeout_s,
+        optimal=optimal,
+        include_all=include_all,
+    )
+    written = write_plan_folder(out, report, init_scene, goal_scene)
+    return PlanOutcome(report, Path(out), tuple(written))
 
 
 def render_plan_folder(report: PlanReport, init: Scene, goal: Scene | None) -> dict[str, str]:

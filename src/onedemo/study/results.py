@@ -1,0 +1,122 @@
+"""What the validation campaign measures: its variants, one outcome per (domain, problem), and the whole result.
+
+A :class:`Variant` is one way of learning skills from the same logs (the paper's method, the split, the
+ablations of the paper's Table 2). An :class:`Outcome` records what happened to one problem posed to one
+volunteer's domain: planned, valid in the reference model, executed open and closed loop, and why not.
+:class:`CampaignResult` gathers everything the report is made of. These records are data: the campaign of
+:mod:`onedemo.app.campaign` fills them, :mod:`onedemo.study.report` reads them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from onedemo.scene.predicates import PredicateSet, default_predicates
+from onedemo.skill.conditions import PAPER, Method
+from onedemo.skill.model import Skill
+from onedemo.study.volunteers import Volunteer
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One way of learning skills from the same logs."""
+
+    name: str
+    words: str
+    method: Method = PAPER
+    split: bool = False
+    hysteresis: bool = True
+    closed_loop: bool = False
+
+
+VARIANTS = (
+    Variant(
+        "paper",
+        "the paper's method: effects Π+ and Π−, preconditions Π− ∪ ε_NoI(Π=), the Fig. 5 tree",
+        closed_loop=True,
+    ),
+    Variant(
+        "split", "the paper's method, non-atomic segments split at the gripper events", split=True, closed_loop=True
+    ),
+    Variant("effects_plus_only", "effects from Π+ only (Alexandrova et al.)", Method(effects="plus_only")),
+    Variant("pre_minus_only", "preconditions from Π− only (Liang et al.)", Method(preconditions="minus_only")),
+    Variant("pre_all", "preconditions from all of Π_k", Method(preconditions="all")),
+    Variant("frame_nearest", "frame = nearest object within 0.4 m, else the world (PR2 PbD)", Method(frame="nearest")),
+    Variant("no_hysteresis", "no hysteresis: exit thresholds equal to enter thresholds", hysteresis=False),
+)
+QUICK_VARIANTS = ("paper", "split", "frame_nearest")
+STUDY_PLANNER = "fast-downward-driver"
+"""Fast Downward by its own driver: the campaign's 1000+ small tasks would spend most of their time in
+unified-planning's PDDL reader otherwise (every found plan is still validated by unified-planning)."""
+
+
+@dataclass(frozen=True)
+class Demonstration:
+    """What one volunteer did: the log and the total time of the demonstrated segments."""
+
+    volunteer: Volunteer
+    log: str
+    duration_s: float
+
+
+@dataclass
+class Outcome:
+    """One (domain, problem) pair of one variant."""
+
+    variant: str
+    volunteer: int
+    init: int
+    goal: int
+    planned: bool = False
+    valid: bool = False
+    executed: bool = False
+    steps: int = 0
+    move_steps: int = 0
+    reason: str = ""
+    missing: tuple[str, ...] = ()
+    failed_step: int | None = None
+    plan: tuple[str, ...] = ()
+    executed_closed_loop: bool | None = None
+    closed_loop_reason: str = ""
+
+    def to_json(self) -> dict[str, Any]:
+        """The outcome as JSON."""
+        return {
+            "variant": self.variant,
+            "volunteer": self.volunteer,
+            "init": self.init,
+            "goal": self.goal,
+            "planned": self.planned,
+            "valid": self.valid,
+            "executed": self.executed,
+            "steps": self.steps,
+            "move_steps": self.move_steps,
+            "reason": self.reason,
+            "missing": list(self.missing),
+            "failed_step": self.failed_step,
+            "plan": list(self.plan),
+            "executed_closed_loop": self.executed_closed_loop,
+            "closed_loop_reason": self.closed_loop_reason,
+        }
+
+
+@dataclass
+class CampaignResult:
+    """Everything the report needs."""
+
+    volunteers: list[Volunteer]
+    demonstrations: list[Demonstration]
+    skills: dict[tuple[str, int], list[Skill]]
+    outcomes: list[Outcome]
+    flips: dict[str, int]
+    variants: tuple[Variant, ...]
+    counts: dict[str, int] = field(default_factory=dict)
+    seconds: dict[str, float] = field(default_factory=dict)
+    planner: str = STUDY_PLANNER
+    optimal: bool = True
+
+
+def predicates_of(variant: Variant) -> PredicateSet:
+    """The predicate set a variant grounds with."""
+    return default_predicates() if variant.hysteresis else default_predicates().without_hysteresis()
