@@ -7,10 +7,10 @@ any machine. Run with ``make bench`` or ``python bench/bench_network.py``.
 from __future__ import annotations
 
 import time
-from types import MappingProxyType
 
 import numpy as np
 
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.scene.model import Header, Node, Observation
 from onedemo.scene.predicates import default_predicates
@@ -25,7 +25,7 @@ def scene(rng: np.random.Generator, objects: int) -> tuple[Header, list[Observat
     frames = []
     for k in range(20):
         poses = {name: Pose.from_list([*(p + rng.normal(0, 0.002, 3)), 0, 0, 0, 1]) for name, p in base.items()}
-        frames.append(Observation(k / 30, MappingProxyType(poses), bool(k % 2)))
+        frames.append(Observation(k / 30, FrozenMap(poses), bool(k % 2)))
     return Header(0.0, tuple(nodes)), frames
 
 

@@ -14,7 +14,6 @@ import argparse
 import statistics
 import tempfile
 from pathlib import Path
-from types import MappingProxyType
 
 import numpy as np
 
@@ -22,6 +21,7 @@ from onedemo.app.learn import learn_into_library
 from onedemo.demo.log import write_log
 from onedemo.demo.synthetic import KinematicTeacher
 from onedemo.demo.teacher import teach_paper_skills
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.library import load_library
 from onedemo.planning.assembly import assemble
@@ -39,8 +39,8 @@ from onedemo.skill.model import Literal
 L = Literal
 BLOCKS = Domain(
     "blocks",
-    MappingProxyType({"block": "object", "spot": "object"}),
-    MappingProxyType(
+    FrozenMap({"block": "object", "spot": "object"}),
+    FrozenMap(
         {"on": ("block", "block"), "on-spot": ("block", "spot"), "clear": ("block",), "free": ("spot",),
          "holding": ("block",), "handempty": ()}
     ),
@@ -69,7 +69,7 @@ def cell(n: int) -> tuple[Header, list[str], dict[str, Pose]]:
     nodes = [Node("gripper", "gripper")]
     nodes += [Node(f"cube_{i}", "cube", (0.05, 0.05, 0.05)) for i in range(n)]
     nodes += [Node(s, "spot", (0.08, 0.08, 0.0)) for s in spots]
-    return Header(0.0, tuple(nodes), MappingProxyType(spots)), [f"cube_{i}" for i in range(n)], spots
+    return Header(0.0, tuple(nodes), FrozenMap(spots)), [f"cube_{i}" for i in range(n)], spots
 
 
 def arrangement(header: Header, cubes: list[str], spots: dict[str, Pose], rng: np.random.Generator) -> Scene:
@@ -82,7 +82,7 @@ def arrangement(header: Header, cubes: list[str], spots: dict[str, Pose], rng: n
         x, y, _ = spots[spot].position
         for level, cube in enumerate(stack):
             poses[cube] = Pose((x, y, 0.025 + 0.05 * level))
-    return Scene("bench", header, Observation(0.0, MappingProxyType(poses), False))
+    return Scene("bench", header, Observation(0.0, FrozenMap(poses), False))
 
 
 def blocks_task(problem: Problem) -> PlanningTask:

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from types import MappingProxyType
 
 from onedemo.app.learn import learn_into_library
 from onedemo.demo.log import write_log
 from onedemo.demo.synthetic import KinematicTeacher
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.library import load_library
 from onedemo.scene.cells import paper_cell
@@ -42,7 +42,7 @@ def arrangement_scene(
             height = header.node(name).size_m[2]
             poses[name] = Pose((x, y, z + height / 2.0))
             z += height
-    return Scene(source, header, Observation(0.0, MappingProxyType(poses), False))
+    return Scene(source, header, Observation(0.0, FrozenMap(poses), False))
 
 
 def paper_scenes() -> tuple[Header, list[Scene]]:

@@ -7,7 +7,6 @@ import ast
 import json
 import sys
 from pathlib import Path
-from types import MappingProxyType
 
 import pytest
 
@@ -16,6 +15,7 @@ from onedemo.cli import plan as plan_command
 from onedemo.demo.log import write_log
 from onedemo.demo.synthetic import KinematicTeacher
 from onedemo.errors import InputError
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import TOOL_DOWN, Pose
 from onedemo.names import PDDL_KEYWORDS
 from onedemo.scene.files import write_scene
@@ -119,7 +119,7 @@ def test_names_with_spaces_quotes_unicode_and_keywords_never_break_pddl_or_code(
     nodes += [Node(name, "my block", size) for name in WEIRD[:3]]
     nodes += [Node(name, "spot", (0.08, 0.08, 0.0)) for name in spots]
     fixed = {name: Pose((x, y, 0.0)) for name, (x, y) in spots.items()}
-    header = Header(0.0, tuple(nodes), MappingProxyType(fixed))
+    header = Header(0.0, tuple(nodes), FrozenMap(fixed))
     a, b, c = WEIRD[:3]
     poses = {"gripper": Pose((0.3, 0.0, 0.3), TOOL_DOWN), **fixed}
     poses |= {a: Pose((0.40, -0.15, 0.025)), b: Pose((0.40, 0.0, 0.025)), c: Pose((0.40, -0.15, 0.075))}

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
-from types import MappingProxyType
 
 import pddl
 import pytest
 
+from onedemo.frozen import FrozenMap
 from onedemo.planning.pddl import Action, Domain
 from onedemo.planning.planners import PLANNERS, get_planner
 from onedemo.planning.planners.strips import compile_strips
@@ -19,8 +19,8 @@ from onedemo.skill.model import Literal
 
 DOMAIN = Domain(
     "switches",
-    MappingProxyType({"item": "object", "lamp": "item"}),
-    MappingProxyType({"on": ("item",), "linked": ("item", "item")}),
+    FrozenMap({"item": "object", "lamp": "item"}),
+    FrozenMap({"on": ("item",), "linked": ("item", "item")}),
     (
         Action("switch_on", (("a", "lamp"),), (Literal("on", ("a",), True),), (), (Literal("on", ("a",)),)),
         Action(

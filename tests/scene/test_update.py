@@ -1,8 +1,7 @@
-from types import MappingProxyType
-
 import numpy as np
 import pytest
 
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import TOOL_DOWN, Pose
 from onedemo.scene.geometry_arrays import SceneArrays
 from onedemo.scene.model import Header, Node, Observation
@@ -17,13 +16,13 @@ def cell(*objects: str) -> Header:
     nodes = [Node("g", "gripper"), Node("s1", "spot", (0.08, 0.08, 0.0)), Node("s2", "spot", (0.08, 0.08, 0.0))]
     nodes += [Node(name, "cube", CUBE) for name in objects]
     fixed = {"s1": Pose((0.4, 0.0, 0.0)), "s2": Pose((0.4, 0.2, 0.0))}
-    return Header(0.0, tuple(nodes), MappingProxyType(fixed))
+    return Header(0.0, tuple(nodes), FrozenMap(fixed))
 
 
 def observe(
     header: Header, poses: dict[str, Pose], closed: bool = False, t: float = 0.0, network: SemanticNetwork | None = None
 ) -> SemanticNetwork:
-    return update(network or initial_network(header), Observation(t, MappingProxyType(poses), closed), header)
+    return update(network or initial_network(header), Observation(t, FrozenMap(poses), closed), header)
 
 
 def at(x: float, y: float, z: float) -> Pose:
@@ -134,7 +133,7 @@ def test_vectorised_and_naive_evaluators_agree_on_random_scenes() -> None:
                 n: Pose.from_list([*np.add(p.position, rng.normal(0, 0.01, 3)), *p.quaternion])
                 for n, p in poses.items()
             }
-            obs = Observation(k / 30, MappingProxyType(jittered), bool(rng.random() < 0.5))
+            obs = Observation(k / 30, FrozenMap(jittered), bool(rng.random() < 0.5))
             vec = update(vec, obs, header, predicates, "vector")
             naive = update(naive, obs, header, predicates, "naive")
             assert vec.facts == naive.facts, f"trial {trial}, frame {k}"
@@ -148,9 +147,7 @@ def test_users_register_their_own_predicates() -> None:
         custom_relation("is_higher_than", ("cube", "cube"), higher, -0.01, 0.0)
     )
     header = cell("a", "b")
-    obs = Observation(
-        0.0, MappingProxyType({"g": at(0, 0, 0.4), "a": at(0.4, 0, 0.1), "b": at(0.4, 0.2, 0.025)}), False
-    )
+    obs = Observation(0.0, FrozenMap({"g": at(0, 0, 0.4), "a": at(0.4, 0, 0.1), "b": at(0.4, 0.2, 0.025)}), False)
     net = update(initial_network(header), obs, header, predicates)
     assert Triplet("is_higher_than", ("a", "b")) in net.facts
     assert Triplet("is_higher_than", ("b", "a")) not in net.facts
@@ -168,7 +165,7 @@ def test_without_hysteresis_a_jittering_measure_chatters() -> None:
     net, flips, previous = initial_network(header), 0, None
     for k in range(300):
         gap = 0.01 + rng.normal(0.0, 0.002)
-        obs = Observation(k / 30, MappingProxyType({"g": at(0.3, 0, 0.3), "a": at(0.4, 0, 0.025 + gap)}), False)
+        obs = Observation(k / 30, FrozenMap({"g": at(0.3, 0, 0.3), "a": at(0.4, 0, 0.025 + gap)}), False)
         net = update(net, obs, header, predicates)
         now = net.holds("is_occupying_spot", "a", "s1")
         flips += previous is not None and now != previous
@@ -179,8 +176,8 @@ def test_without_hysteresis_a_jittering_measure_chatters() -> None:
 def test_thresholds_are_configurable() -> None:
     header = cell("a")
     far = {"g": at(0.4, 0, 0.055), "a": at(0.4, 0, 0.025)}  # TCP 3 cm from the centre: beyond enter (2 cm)
-    default = update(initial_network(header), Observation(0.0, MappingProxyType(far), True), header)
+    default = update(initial_network(header), Observation(0.0, FrozenMap(far), True), header)
     assert not default.holds("is_holding", "g", "a")
     looser = default_predicates().with_thresholds("is_holding", 1, enter=0.035, exit=0.05)
-    net = update(initial_network(header), Observation(0.0, MappingProxyType(far), True), header, looser)
+    net = update(initial_network(header), Observation(0.0, FrozenMap(far), True), header, looser)
     assert net.holds("is_holding", "g", "a")

@@ -1,13 +1,13 @@
 from __future__ import annotations
 
 from pathlib import Path
-from types import MappingProxyType
 
 import numpy as np
 import pytest
 from PIL import Image
 
 from onedemo.errors import LogError
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import TOOL_DOWN, Pose
 from onedemo.scene.cells import paper_cell
 from onedemo.scene.files import Scene, read_scene, scene_network, write_scene
@@ -23,7 +23,7 @@ def _relations(facts: frozenset[object]) -> set[str]:
 def test_cell_grounds_the_same_network_as_the_scene_it_was_built_from() -> None:
     header, poses = paper_cell()
     cell = Cell(header, poses)
-    expected = scene_network(Scene("x", header, Observation(0.0, MappingProxyType(poses), False)))
+    expected = scene_network(Scene("x", header, Observation(0.0, FrozenMap(poses), False)))
     assert cell.network().facts == expected.facts
     assert cell.object_pose("green").distance_to(poses["green"]) < 0.002
 
@@ -86,7 +86,7 @@ def test_any_object_name_builds_a_cell(tmp_path: Path) -> None:
         Node('cube "A" <&>', "cube", (0.05, 0.05, 0.05)),
         Node("spot", "spot", (0.08, 0.08, 0.0)),
     )
-    fixed = MappingProxyType({"spot": Pose((0.4, 0.0, 0.0))})
+    fixed = FrozenMap({"spot": Pose((0.4, 0.0, 0.0))})
     header = Header(0.1, nodes, fixed)
     poses = {"the gripper": Pose((0.3, 0.0, 0.4), TOOL_DOWN), 'cube "A" <&>': Pose((0.4, 0.0, 0.125))}
     cell = Cell(header, poses)

@@ -1,11 +1,11 @@
 from pathlib import Path
-from types import MappingProxyType
 
 import pytest
 
 from onedemo.demo.log import read_log, write_log
 from onedemo.demo.segment import segments
 from onedemo.demo.synthetic import KinematicTeacher
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.scene.cells import paper_cell
 from onedemo.scene.model import Node, Observation
@@ -64,7 +64,7 @@ def test_a_whole_pick_and_place_in_one_segment_gets_the_world_frame(tmp_path: Pa
 
 def network(t: float, facts: set[Triplet], poses: dict[str, Pose]) -> SemanticNetwork:
     nodes = {n: Node(n, "gripper" if n == "g" else "cube", (0.05, 0.05, 0.05)) for n in poses}
-    return SemanticNetwork(t, 0.0, MappingProxyType(nodes), MappingProxyType(poses), True, frozenset(facts))
+    return SemanticNetwork(t, 0.0, FrozenMap(nodes), FrozenMap(poses), True, frozenset(facts))
 
 
 def test_held_throughout_and_near_a_node_at_the_end_uses_that_node() -> None:
@@ -144,7 +144,7 @@ def test_an_object_first_seen_during_a_segment_is_not_an_effect(tmp_path: Path) 
     first = teacher.records[0]
     assert isinstance(first, Observation)
     teacher.records[0] = Observation(
-        first.t_s, MappingProxyType({k: v for k, v in first.poses.items() if k != "yellow"}), first.gripper_closed
+        first.t_s, FrozenMap({k: v for k, v in first.poses.items() if k != "yellow"}), first.gripper_closed
     )  # the camera missed yellow in the first frame
     path = tmp_path / "late.jsonl"
     write_log(path, header, teacher.records)

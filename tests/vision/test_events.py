@@ -1,12 +1,12 @@
 from __future__ import annotations
 
 from pathlib import Path
-from types import MappingProxyType
 
 import pytest
 
 from onedemo.demo.events import merge, read_events
 from onedemo.errors import VisionError
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.scene.codec import Event
 from onedemo.scene.model import Observation
@@ -28,7 +28,7 @@ def test_events_file_is_read_and_merged_in_time_order(tmp_path: Path) -> None:
     script = read_events(path)
     assert [e.kind for e in script.events] == ["start", "waypoint", "stop"]
     assert script.lines == (2, 5, 7)
-    frames = [(t, MappingProxyType({"g": Pose((0, 0, t))})) for t in (0.0, 0.1, 0.2, 0.3, 0.4)]
+    frames = [(t, FrozenMap({"g": Pose((0, 0, t))})) for t in (0.0, 0.1, 0.2, 0.3, 0.4)]
     records = merge(frames, script)
     kinds = [r.kind if isinstance(r, Event) else (r.t_s, r.gripper_closed) for r in records]
     assert kinds == [(0.0, False), (0.1, True), "start", (0.2, True), "waypoint", (0.3, False), "stop", (0.4, False)]

@@ -14,13 +14,13 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 
 import numpy as np
 
 from onedemo.app.learn import learn_segments
 from onedemo.demo.log import read_log, write_log
 from onedemo.demo.segment import segments
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import TOOL_DOWN, Pose
 from onedemo.scene.cells import paper_cell
 from onedemo.scene.codec import Event
@@ -151,4 +151,4 @@ def tower_poses(order: Sequence[str], spot: str = "spot_1") -> tuple[Header, dic
 def scene_of(header: Header, poses: dict[str, Pose], source: str) -> Scene:
     """A scene of the given poses (gripper open); spots keep their header poses."""
     seen = {name: pose for name, pose in poses.items() if name not in header.fixed_poses}
-    return Scene(source, header, Observation(0.0, MappingProxyType(seen), False))
+    return Scene(source, header, Observation(0.0, FrozenMap(seen), False))

@@ -24,9 +24,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from types import MappingProxyType
 
 from onedemo.codegen.drl import GripperIO, drl_function, drl_helpers, format_number
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose, posx_from_pose
 from onedemo.names import original_name
 from onedemo.planning.task import Step
@@ -85,7 +85,7 @@ def program_from_plan(
         calls.append(Call(step, skill, tuple((p.var, current[binding[p.var]]) for p in skill.parameters), transit))
         current = predict(skill, binding, current)
     needed = tuple(sorted({c.skill.name: c.skill for c in calls}.values(), key=lambda s: s.name))
-    return Program(tuple(calls), needed, MappingProxyType(current))
+    return Program(tuple(calls), needed, FrozenMap(current))
 
 
 TRANSIT_SPEED_MM_S = 400

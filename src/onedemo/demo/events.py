@@ -21,9 +21,9 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 
 from onedemo.errors import VisionError
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.jsonfile import is_number, parse_json_line, read_text
 from onedemo.scene.codec import EVENTS, Event, Record, check_events
@@ -117,7 +117,7 @@ def merge(frames: Sequence[tuple[float, Mapping[str, Pose]]], script: EventScrip
     for t_s, poses in frames:
         while pending and pending[0][0].t_s < t_s:
             frames_in_segment, start_line = _emit(records, pending.pop(0), frames_in_segment, start_line, script)
-        records.append(Observation(t_s, MappingProxyType(dict(poses)), gripper_at(script.gripper, t_s)))
+        records.append(Observation(t_s, FrozenMap(dict(poses)), gripper_at(script.gripper, t_s)))
         frames_in_segment += 1
     while pending:
         frames_in_segment, start_line = _emit(records, pending.pop(0), frames_in_segment, start_line, script)

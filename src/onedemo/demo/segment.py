@@ -19,11 +19,11 @@ from bisect import bisect_right
 from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from itertools import pairwise
-from types import MappingProxyType
 from typing import Literal
 
 from onedemo.demo.log import DemoLog
 from onedemo.errors import LogError
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.scene.codec import Event
 from onedemo.scene.model import Header, Observation
@@ -180,7 +180,7 @@ def _backfill(
             for name in missing - set(first):
                 if name in record.poses:
                     first[name] = record.poses[name]
-    seen = Observation(before.t_s, MappingProxyType(first), before.gripper_closed)
+    seen = Observation(before.t_s, FrozenMap(first), before.gripper_closed)
     return update(before, seen, log.header, predicates)
 
 

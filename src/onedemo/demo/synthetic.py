@@ -25,11 +25,11 @@ __all__ = [  # the teacher, and what a script using it needs (the README's tutor
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from types import MappingProxyType
 
 import numpy as np
 
 from onedemo.demo.teacher import PAPER_SCRIPT, Segments, Teacher, teach_paper_skills
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import TOOL_DOWN, Pose
 from onedemo.scene.cells import paper_cell
 from onedemo.scene.codec import Event, EventKind, Record
@@ -166,7 +166,7 @@ class KinematicTeacher(Segments):
                     continue
                 pose = jitter(pose, self.noise, self.rng)
             seen[node.name] = pose
-        self.records.append(Observation(round(self.t_s, 6), MappingProxyType(seen), self.closed))
+        self.records.append(Observation(round(self.t_s, 6), FrozenMap(seen), self.closed))
 
 
 def random_cell(rng: np.random.Generator, cubes: int, spots: int) -> tuple[Header, dict[str, Pose]]:
@@ -188,7 +188,7 @@ def random_cell(rng: np.random.Generator, cubes: int, spots: int) -> tuple[Heade
         x, y, _ = fixed[f"spot_{i + 1}"].position
         poses[name] = Pose((x, y, side / 2.0))
     poses.update(fixed)
-    return Header(0.0, tuple(nodes), MappingProxyType(fixed)), poses
+    return Header(0.0, tuple(nodes), FrozenMap(fixed)), poses
 
 
 def random_actions(teacher: KinematicTeacher, rng: np.random.Generator, count: int) -> None:

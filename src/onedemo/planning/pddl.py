@@ -14,8 +14,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from types import MappingProxyType
 
+from onedemo.frozen import FrozenMap
 from onedemo.names import type_name
 from onedemo.scene.model import GRIPPER, OBJECT, SPOT
 from onedemo.scene.predicates import PredicateSet
@@ -122,8 +122,8 @@ def domain_from_skills(
     every = {c for s in skills for c in s.classes} | {p.cls for s in skills for p in s.parameters} | set(classes)
     return Domain(
         name,
-        MappingProxyType(domain_types(sorted(every))),
-        MappingProxyType(predicate_signatures(skills, predicates)),
+        FrozenMap(domain_types(sorted(every))),
+        FrozenMap(predicate_signatures(skills, predicates)),
         tuple(action_from_skill(s) for s in sorted(skills, key=lambda s: s.name)),
     )
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any
 
 from rosbags.highlevel import AnyReader, AnyReaderError
@@ -31,6 +30,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from onedemo.demo.events import EventScript, GripperChange, merge
 from onedemo.errors import VisionError
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose, check_pose
 from onedemo.rosbag.tf import TfBuffer
 from onedemo.rosbag.topics import BOOL, POSE_STAMPED, STRING, TF_MESSAGE, BagError, TopicMap
@@ -88,7 +88,7 @@ def import_bag(bag: Path, topics: TopicMap, script: EventScript | None = None) -
     frames = _resample(replay.updates, topics.rate_hz, duration)
     records = merge(frames, events)
     header = topics.header
-    meta = MappingProxyType({"source": "ros2 bag", "bag": bag.name})
+    meta = FrozenMap({"source": "ros2 bag", "bag": bag.name})
     return BagImport(
         Header(header.table_z, header.nodes, header.fixed_poses, header.robot, meta),
         tuple(records),

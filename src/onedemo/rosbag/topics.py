@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 
 from onedemo.errors import InputError
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.scene.model import GRIPPER, Header, Node
 from onedemo.scene.yamlfile import Fields, load_yaml_map, node_from
@@ -64,7 +64,7 @@ class TopicMap:
     gripper_topic: str | None
     events_topic: str | None
     rate_hz: float
-    lines: MappingProxyType[str, int]
+    lines: FrozenMap[str, int]
 
 
 def load_topic_map(path: Path | str) -> TopicMap:
@@ -98,14 +98,14 @@ def load_topic_map(path: Path | str) -> TopicMap:
     optional = {key: top.string(key) if top.has(key) else None for key in ("gripper_topic", "events_topic")}
     return TopicMap(
         str(path),
-        Header(top.number("table_z", 0.0), tuple(nodes), MappingProxyType(fixed)),
+        Header(top.number("table_z", 0.0), tuple(nodes), FrozenMap(fixed)),
         tuple(sources),
         top.string("world_frame", "world"),
         tuple(tf_topics),
         optional["gripper_topic"],
         optional["events_topic"],
         top.number("rate_hz", 30.0, positive=True),
-        MappingProxyType(dict(top.mapping.key_lines)),
+        FrozenMap(dict(top.mapping.key_lines)),
     )
 
 

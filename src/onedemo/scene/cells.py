@@ -6,8 +6,7 @@
 
 from __future__ import annotations
 
-from types import MappingProxyType
-
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import TOOL_DOWN, Pose
 from onedemo.scene.model import Header, Node
 
@@ -27,4 +26,4 @@ def paper_cell() -> tuple[Header, dict[str, Pose]]:
         "green": Pose((0.40, -0.15, 0.075)),
     }
     poses.update(fixed)
-    return Header(0.0, tuple(nodes), MappingProxyType(fixed)), poses
+    return Header(0.0, tuple(nodes), FrozenMap(fixed)), poses

@@ -18,10 +18,10 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any, Literal
 
 from onedemo.errors import InputError, LogError
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose, check_pose
 from onedemo.jsonfile import is_number, parse_json_line, read_text
 from onedemo.scene.model import GRIPPER, Header, Node, Observation
@@ -110,9 +110,7 @@ def parse_header(value: dict[str, Any], path: Path, line: int, formats: Sequence
     meta = value.get("meta", {})
     if not isinstance(robot, dict) or not isinstance(meta, dict):
         raise LogError(*where, "fields 'robot' and 'meta': expected JSON objects")
-    return Header(
-        float(table_z), tuple(nodes), MappingProxyType(fixed), MappingProxyType(robot), MappingProxyType(meta)
-    )
+    return Header(float(table_z), tuple(nodes), FrozenMap(fixed), FrozenMap(robot), FrozenMap(meta))
 
 
 def _parse_object(item: object, i: int, where: tuple[str, int]) -> tuple[Node, Pose | None]:
@@ -172,7 +170,7 @@ def parse_frame(value: dict[str, Any], path: Path, line: int, header: Header, cl
     gripper_closed = value.get("gripper_closed", closed)
     if not isinstance(gripper_closed, bool):
         raise LogError(*where, f"field 'gripper_closed': expected true or false, found {_brief(gripper_closed)}")
-    return Observation(t_s, MappingProxyType(checked), gripper_closed)
+    return Observation(t_s, FrozenMap(checked), gripper_closed)
 
 
 def check_events(

@@ -11,9 +11,9 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 
 from onedemo.errors import LogError
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.jsonfile import dumps, is_number, read_text, write_atomic
 from onedemo.scene.codec import (
@@ -68,7 +68,7 @@ def read_scene(path: Path | str) -> Scene:
         if isinstance(frame, Observation):
             poses.update(frame.poses)
             closed, t = frame.gripper_closed, frame.t_s
-    return Scene(str(path), header, Observation(t, MappingProxyType(poses), closed))
+    return Scene(str(path), header, Observation(t, FrozenMap(poses), closed))
 
 
 def format_scene(scene: Scene) -> str:

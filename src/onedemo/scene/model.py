@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from types import MappingProxyType
 from typing import Any
 
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 
 GRIPPER = "gripper"
@@ -22,7 +22,7 @@ KINDS = (GRIPPER, OBJECT, SPOT)
 
 
 def _empty() -> Mapping[str, Any]:
-    return MappingProxyType({})
+    return FrozenMap({})
 
 
 @dataclass(frozen=True)

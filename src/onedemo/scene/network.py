@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from types import MappingProxyType
 
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.scene.model import Node
 
@@ -31,11 +31,11 @@ class Triplet:
 
 
 def _no_nodes() -> Mapping[str, Node]:
-    return MappingProxyType({})
+    return FrozenMap({})
 
 
 def _no_poses() -> Mapping[str, Pose]:
-    return MappingProxyType({})
+    return FrozenMap({})
 
 
 @dataclass(frozen=True)

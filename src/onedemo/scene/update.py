@@ -13,11 +13,11 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 from functools import lru_cache
-from types import MappingProxyType
 from typing import Literal
 
 import numpy as np
 
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.scene.geometry_arrays import BoolArray, IntArray, SceneArrays
 from onedemo.scene.model import Header, Node, Observation
@@ -60,8 +60,8 @@ def update(
     return SemanticNetwork(
         t_s=observation.t_s,
         table_z=header.table_z,
-        nodes=MappingProxyType({node.name: node for node in nodes}),
-        poses=MappingProxyType({node.name: poses[node.name] for node in nodes}),
+        nodes=FrozenMap({node.name: node for node in nodes}),
+        poses=FrozenMap({node.name: poses[node.name] for node in nodes}),
         gripper_closed=observation.gripper_closed,
         facts=facts,
     )

@@ -22,12 +22,12 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from types import MappingProxyType
 
 import cv2
 import numpy as np
 import yaml
 
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import FloatArray, Pose
 from onedemo.scene.model import GRIPPER, OBJECT, SPOT, Header, Node
 from onedemo.vision.detect import aruco_dictionary
@@ -216,7 +216,7 @@ def marker_map(header: Header, config: ArucoConfig) -> MarkerMap:
     """The markers of the cell as :func:`onedemo.vision.markers.load_markers` would read them from its file."""
     tags = tag_placements(header, config)
     markers = {t.marker_id: Marker(t.marker_id, t.obj, t.length_m, t.marker2object) for t in tags}
-    return MarkerMap(config.dictionary, header, MappingProxyType(markers))
+    return MarkerMap(config.dictionary, header, FrozenMap(markers))
 
 
 def format_markers(header: Header, config: ArucoConfig) -> str:

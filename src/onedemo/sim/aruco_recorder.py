@@ -27,11 +27,11 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
-from types import MappingProxyType
 
 import numpy as np
 
 from onedemo.demo.events import EventScript, GripperChange, merge
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.scene.codec import Event, Record
 from onedemo.scene.files import Scene
@@ -196,4 +196,4 @@ def observe_scene(cell: Cell, source: str = "<camera>") -> Scene:
     gripper = cell.header.gripper.name
     poses = {name: s.object2world for name, s in sorted(found.items()) if name != gripper}
     poses[gripper] = cell.gripper_pose()
-    return Scene(source, cell.header, Observation(round(cell.t_s, 6), MappingProxyType(poses), cell.closed))
+    return Scene(source, cell.header, Observation(round(cell.t_s, 6), FrozenMap(poses), cell.closed))

@@ -18,13 +18,13 @@ real update function. Everything is deterministic: no randomness is used, equal 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from types import MappingProxyType
 
 import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 from onedemo.errors import LogError
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import FloatArray, Pose
 from onedemo.scene.files import Scene
 from onedemo.scene.model import OBJECT, SPOT, Header, Observation
@@ -127,7 +127,7 @@ class Cell:
         poses = {node.name: self.object_pose(node.name) for node in self._objects}
         poses[self.header.gripper.name] = self.gripper_pose()
         poses.update({n: p for n, p in self._spot_poses.items() if n not in self.header.fixed_poses})
-        return Observation(round(self.t_s, 6), MappingProxyType(poses), self.closed)
+        return Observation(round(self.t_s, 6), FrozenMap(poses), self.closed)
 
     def scene(self, source: str = "<sim>") -> Scene:
         """The current state as a scene (write it with :func:`onedemo.scene.files.write_scene`)."""

@@ -8,10 +8,9 @@ says for a node missing from a frame. The gripper state is the robot's own signa
 
 from __future__ import annotations
 
-from types import MappingProxyType
-
 import numpy as np
 
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.scene.model import Observation
 from onedemo.scene.noise import Noise, jitter
@@ -39,4 +38,4 @@ def perceive(cell: Cell, noise: Noise | None, rng: np.random.Generator | None) -
         if rng.random() < noise.drop:
             continue
         seen[name] = jitter(exact.poses[name], noise, rng)
-    return Observation(exact.t_s, MappingProxyType(seen), exact.gripper_closed)
+    return Observation(exact.t_s, FrozenMap(seen), exact.gripper_closed)

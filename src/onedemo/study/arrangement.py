@@ -10,10 +10,10 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from types import MappingProxyType
 
 import numpy as np
 
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import TOOL_DOWN, Pose
 from onedemo.scene.cells import paper_cell
 from onedemo.scene.files import Scene
@@ -69,7 +69,7 @@ def scene_of(arrangement: Arrangement, header: Header | None = None, source: str
             poses[cube] = Pose((x, y, z + height / 2.0))
             z += height
     poses.update(header.fixed_poses)
-    return Scene(source, header, Observation(0.0, MappingProxyType(poses), False))
+    return Scene(source, header, Observation(0.0, FrozenMap(poses), False))
 
 
 def arrangement_of_scene(scene: Scene) -> Arrangement:

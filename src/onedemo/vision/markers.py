@@ -13,9 +13,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 
 from onedemo.errors import VisionError
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.scene.model import GRIPPER, Header, Node
 from onedemo.scene.yamlfile import Fields, load_yaml_map, node_from
@@ -75,7 +75,7 @@ class MarkerMap:
 
     dictionary: str
     header: Header
-    markers: MappingProxyType[int, Marker]
+    markers: FrozenMap[int, Marker]
 
 
 def load_markers(path: Path | str) -> MarkerMap:
@@ -106,8 +106,8 @@ def load_markers(path: Path | str) -> MarkerMap:
     grippers = [n.name for n in nodes if n.kind == GRIPPER]
     if len(grippers) != 1:
         raise top.fail("objects", f"expected exactly one object of class 'gripper', found {len(grippers)}")
-    header = Header(top.number("table_z", 0.0), tuple(nodes), MappingProxyType(fixed))
-    return MarkerMap(dictionary, header, MappingProxyType(markers))
+    header = Header(top.number("table_z", 0.0), tuple(nodes), FrozenMap(fixed))
+    return MarkerMap(dictionary, header, FrozenMap(markers))
 
 
 def _markers(item: Fields, obj: str, default_length: float | None, taken: dict[int, Marker]) -> list[Marker]:

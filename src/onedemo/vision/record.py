@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -21,6 +20,7 @@ from numpy.typing import NDArray
 
 from onedemo.demo.events import EventScript, merge
 from onedemo.errors import VisionError
+from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
 from onedemo.scene.codec import Record
 from onedemo.scene.model import Header, Observation
@@ -44,7 +44,7 @@ class RecordingReport:
 
     header: Header
     records: tuple[Record, ...]
-    tracks: MappingProxyType[str, TrackReport]
+    tracks: FrozenMap[str, TrackReport]
 
     @property
     def frames(self) -> int:
@@ -91,5 +91,5 @@ def build_log(
     frames = [(t, by_time[t]) for t in sightings.times]
     records = merge(frames, script)
     header = markers.header
-    header = Header(header.table_z, header.nodes, header.fixed_poses, header.robot, MappingProxyType(meta or {}))
-    return RecordingReport(header, tuple(records), MappingProxyType(reports))
+    header = Header(header.table_z, header.nodes, header.fixed_poses, header.robot, FrozenMap(meta or {}))
+    return RecordingReport(header, tuple(records), FrozenMap(reports))

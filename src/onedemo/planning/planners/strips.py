@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import replace
-from types import MappingProxyType
 
+from onedemo.frozen import FrozenMap
 from onedemo.planning.pddl import Action, Domain
 from onedemo.planning.problem import Fact, Problem
 from onedemo.skill.model import Literal
@@ -34,7 +34,7 @@ def compile_strips(domain: Domain, problem: Problem) -> tuple[Domain, Problem]:
     if has_neq:
         predicates[NEQ] = ("object", "object")
     actions = tuple(_action(a, negated) for a in domain.actions)
-    compiled = replace(domain, predicates=MappingProxyType(predicates), actions=actions)
+    compiled = replace(domain, predicates=FrozenMap(predicates), actions=actions)
     init = set(problem.init)
     for label in sorted(negated):
         init |= {

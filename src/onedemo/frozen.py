@@ -1,0 +1,42 @@
+"""An immutable mapping that pickles: the read-only view every value object holds its mappings in.
+
+:class:`FrozenMap` copies what it is given into a private dict and offers only the reading half of the mapping
+protocol, like :class:`types.FrozenMap`, but it also pickles (so values cross process boundaries, as the
+study's workers under the ``spawn`` start method need) and compares equal to any mapping with the same items.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator, Mapping
+from typing import Any, TypeVar
+
+K = TypeVar("K")
+V = TypeVar("V")
+
+
+class FrozenMap(Mapping[K, V]):
+    """A read-only copy of a mapping.
+
+    Args:
+        items: A mapping, or ``(key, value)`` pairs.
+    """
+
+    __slots__ = ("_items",)
+
+    def __init__(self, items: Mapping[K, V] | Iterable[tuple[K, V]] = ()) -> None:
+        self._items: dict[K, V] = dict(items)
+
+    def __getitem__(self, key: K) -> V:
+        return self._items[key]
+
+    def __iter__(self) -> Iterator[K]:
+        return iter(self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __repr__(self) -> str:
+        return f"FrozenMap({self._items!r})"
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (FrozenMap, (self._items,))
