@@ -58,7 +58,12 @@ def test_plan_writes_the_output_folder_and_exits_0(tmp_path: Path, capsys: pytes
     lines = (out / "plan.txt").read_text().splitlines()
     assert len(steps) == len(lines) > 0
     assert lines[0] == "(unstack_cube_from_cube o-gripper green yellow)"
+    contract = steps[0].pop("contract")
     assert steps[0] == {"skill": "unstack_cube_from_cube", "args": ["gripper", "green", "yellow"], "pddl": lines[0]}
+    assert contract["parameters"] == [["gripper", "gripper"], ["cube1", "cube"], ["cube2", "cube"]]
+    assert "(is_stacked_on ?cube1 ?cube2)" in contract["preconditions"]
+    assert "(not (is_stacked_on ?cube1 ?cube2))" in contract["effects"]
+    assert contract["inequalities"] == [["cube1", "cube2"]]
     ast.parse((out / "program.drl").read_text())
     assert val_accepts(
         tmp_path / "val", (out / "domain.pddl").read_text(), (out / "problem.pddl").read_text(), "\n".join(lines)

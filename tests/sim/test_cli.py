@@ -120,3 +120,45 @@ def test_a_tower_moved_after_planning_is_still_taken_apart_in_closed_loop(
     assert "is_holding" in capsys.readouterr().out
     assert main(["simulate", str(folder), "--no-images", "--closed-loop"]) == 0
     assert "goal reached" in capsys.readouterr().out
+
+
+def test_every_step_of_plan_json_carries_the_whole_contract_of_its_library_skill(plan_dir: Path) -> None:
+    from onedemo.library import load_library
+    from onedemo.planning.contracts import contract_json
+    from onedemo.planning.pddl import action_from_skill
+    from onedemo.sim.contract import bindings_from_plan
+
+    records = {s.name: action_from_skill(s) for s in load_library(plan_dir.parent / "lib").skills}
+    bindings = bindings_from_plan(plan_dir / "plan.json")
+    assert len(bindings) == 6
+    for binding in bindings:
+        assert contract_json(binding.contract) == contract_json(records[binding.name])
+    assert any(binding.contract.inequalities for binding in bindings)
+
+
+def test_simulate_without_the_library_checks_the_inequalities_of_plan_json(
+    plan_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = _copy(plan_dir, tmp_path)
+    plan = json.loads((folder / "plan.json").read_text())
+    step = next(s for s in plan["steps"] if s["contract"]["inequalities"])
+    index = [v for v, _ in step["contract"]["parameters"]]
+    a, b = step["contract"]["inequalities"][0]
+    step["args"][index.index(b)] = step["args"][index.index(a)]
+    (folder / "plan.json").write_text(json.dumps(plan))
+    assert main(["simulate", str(folder), "--no-images"]) == 1
+    same = step["args"][index.index(a)]
+    assert f"(= {same} {same}) expected false, found true" in capsys.readouterr().out
+
+
+def test_a_plan_json_step_without_its_contract_is_refused_with_the_field(
+    plan_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = _copy(plan_dir, tmp_path)
+    plan = json.loads((folder / "plan.json").read_text())
+    del plan["steps"][0]["contract"]
+    (folder / "plan.json").write_text(json.dumps(plan))
+    assert main(["simulate", str(folder), "--no-images"]) == 2
+    err = capsys.readouterr().err
+    assert "plan.json:0: field 'steps[0].contract': expected the step's contract" in err
+    assert main(["simulate", str(folder), "--no-images", "--library", str(plan_dir.parent / "lib")]) == 0

@@ -11,9 +11,9 @@ from onedemo.codegen.program import format_drl_program, program_from_plan
 from onedemo.geometry import Pose
 from onedemo.planning.task import Step
 from onedemo.sim.cell import Cell
-from onedemo.sim.contract import StepBinding, contract_of, contracts_from_drl
+from onedemo.sim.contract import StepBinding
 from onedemo.sim.executor import ExecutorConfig, Status, execute
-from onedemo.skill.model import Literal, Skill
+from onedemo.skill.model import Skill
 
 G = "gripper"
 
@@ -138,18 +138,3 @@ def test_a_program_that_disagrees_with_the_plan_is_a_mismatch(skills: dict[str, 
     report = execute(cell, text, wrong)
     assert report.status is Status.MISMATCH
     assert "the program calls pick, the plan says (unstack gripper red green)" in report.reason
-
-
-def test_contracts_read_from_the_program_comments_equal_the_records(skills: dict[str, Skill]) -> None:
-    _, poses = tower_poses(["yellow", "red", "green"])
-    text, _ = _program([(s, tuple(p.node for p in s.parameters)) for s in skills.values()], poses)
-    contracts = contracts_from_drl(text)
-
-    def signs(literals: tuple[Literal, ...]) -> list[tuple[str, tuple[str, ...], bool]]:
-        return [(lit.label, lit.args, lit.negated) for lit in literals]
-
-    for name, skill in skills.items():
-        record = contract_of(skill)
-        assert contracts[name].parameters == record.parameters
-        assert signs(contracts[name].preconditions) == signs(record.preconditions)
-        assert signs(contracts[name].effects) == signs(record.effects)

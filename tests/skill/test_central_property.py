@@ -8,8 +8,9 @@ import numpy as np
 from onedemo.demo.log import read_log, write_log
 from onedemo.demo.segment import segments
 from onedemo.demo.synthetic import KinematicTeacher, random_actions, random_cell
+from onedemo.planning.grounding import apply, facts_of, ground_step
+from onedemo.planning.pddl import action_from_skill
 from onedemo.scene.noise import Noise
-from onedemo.skill.apply import apply, unmet_preconditions
 from onedemo.skill.extract import extract, observed_facts
 
 
@@ -28,7 +29,8 @@ def test_every_learned_skill_maps_its_observed_start_state_to_its_observed_end_s
             skill = extract(segment)
             args = [p.node for p in skill.parameters]
             before, after = observed_facts(segment)  # a node not yet seen at k is not changed by the skill
-            assert unmet_preconditions(before, skill, args) == [], (trial, skill.name)
-            assert apply(before, skill, args) == after, (trial, skill.name)
+            step = ground_step(action_from_skill(skill), args)
+            assert step.missing(facts_of(before)) == [], (trial, skill.name)
+            assert apply(facts_of(before), step) == facts_of(after), (trial, skill.name)
             checked += 1
     assert checked >= 30

@@ -23,6 +23,7 @@ from onedemo.errors import InputError
 from onedemo.jsonfile import dumps, write_atomic
 from onedemo.library import load_library
 from onedemo.names import original_name
+from onedemo.planning.contracts import contract_json
 from onedemo.planning.planners import DEFAULT_PLANNER
 from onedemo.planning.session import DEFAULT_TIMEOUT_S, PlanReport, plan_scenes
 from onedemo.planning.task import Step
@@ -108,13 +109,21 @@ def render_plan_folder(report: PlanReport, init: Scene, goal: Scene | None) -> d
 
 
 def plan_json(report: PlanReport) -> dict[str, Any]:
-    """``plan.json``: the steps with original names, the planner and the goal in PDDL."""
+    """``plan.json``: the steps with original names and their whole contracts, the planner and the goal in PDDL."""
     return {
         "format": "onedemo-plan",
         "version": 1,
         "planner": report.result.planner,
         "goal": [g.pddl() for g in report.task.problem.goal],
-        "steps": [{"skill": s.skill, "args": list(s.original_args), "pddl": s.pddl()} for s in report.result.steps],
+        "steps": [
+            {
+                "skill": s.skill,
+                "args": list(s.original_args),
+                "pddl": s.pddl(),
+                "contract": contract_json(report.task.domain.action(s.skill)),
+            }
+            for s in report.result.steps
+        ],
     }
 
 

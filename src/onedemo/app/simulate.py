@@ -1,8 +1,8 @@
 """Simulating a plan folder of ``onedemo plan``: the whole of ``onedemo simulate DIR`` as a library function.
 
 :func:`simulate_folder` builds the cell from ``DIR/init.json``, reads ``DIR/program.drl`` through the restricted
-interpreter, binds the steps of ``DIR/plan.json`` to their contracts (from the skill library when one is given,
-else from the ``# pre:`` / ``# effect:`` comments of the program's own skill functions), executes the program
+interpreter, binds the steps of ``DIR/plan.json`` to their contracts (each step's own, written by ``onedemo plan``,
+or the skill library's records when one is given), executes the program
 with every check (:func:`onedemo.sim.executor.execute`), and judges the goal on the final semantic network. The
 goal is the relational facts of ``DIR/goal.json`` grounded by the update function, by the goal rule of
 :func:`onedemo.planning.problem.goal_triplets` (as for a problem's goal), together with the goal literals
@@ -21,7 +21,7 @@ from onedemo.planning.problem import goal_triplets
 from onedemo.scene.files import read_scene, scene_network, write_scene
 from onedemo.scene.network import Triplet
 from onedemo.sim.cell import Cell
-from onedemo.sim.contract import Contract, bindings_from_plan, contract_of, contracts_from_drl, goal_from_plan
+from onedemo.sim.contract import bindings_from_plan, goal_from_plan
 from onedemo.sim.executor import ExecutionReport, ExecutorConfig, execute
 from onedemo.sim.interpreter import parse_program
 from onedemo.sim.render import RenderError, save_png
@@ -62,7 +62,7 @@ def simulate_folder(
 
     Args:
         folder: The output folder of ``onedemo plan``.
-        skills: The skill records of the plan's skills; the program's condition comments when omitted.
+        skills: The skill records of the plan's skills; the contracts ``plan.json`` carries when omitted.
         config: How the executor drives the cell.
         images: Whether to render ``start.png`` and ``end.png``.
 
@@ -76,11 +76,8 @@ def simulate_folder(
         raise ProgramError(str(program_path), 0, "expected a program, found none: the planner found no plan")
     text = read_text(program_path, ProgramError)
     program = parse_program(text, str(program_path))
-    contracts: dict[str, Contract] = (
-        {s.name: contract_of(s) for s in skills} if skills is not None else contracts_from_drl(text, str(program_path))
-    )
     plan_path = folder / "plan.json"
-    steps = bindings_from_plan(plan_path, contracts) if plan_path.exists() else []
+    steps = bindings_from_plan(plan_path, skills, program.functions) if plan_path.exists() else []
     goal = _goal(folder)
     cell = Cell.from_scene(init)
     written: list[Path] = []

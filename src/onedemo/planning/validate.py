@@ -95,8 +95,10 @@ def replay_plan(domain: Domain, problem: Problem, steps: Sequence[Step]) -> Vali
         missing = [a for a in step.args if a not in objects]
         if missing:
             return ValidationReport(False, f"step {i} {step.pddl()}: no object called {missing[0]!r}")
+        if len(step.args) != len(actions[step.skill].parameters):
+            return ValidationReport(False, f"step {i} {step.pddl()}: a precondition does not hold")
         grounded = ground_step(actions[step.skill], step.args)
-        if grounded is None or not grounded.is_applicable(state):
+        if not grounded.is_applicable(state):
             return ValidationReport(False, f"step {i} {step.pddl()}: a precondition does not hold")
         state = apply(state, grounded)
     unmet = [g.pddl() for g in problem.goal if not holds(state, g)]

@@ -1,12 +1,13 @@
-"""What each step of a program must find and leave: skill contracts bound to a plan's objects, and the goal.
+"""What each step of a program must find and leave: the plan's steps bound to their contracts, and the goal.
 
-A :class:`Contract` is the checkable part of a skill — its parameter variables, preconditions, effects and
-inequalities. It comes from the skill record (:func:`contract_of`) or, when only a plan folder is at hand, from
-the ``# pre:`` and ``# effect:`` comments that :func:`onedemo.codegen.drl.drl_function` writes at the top of every
-skill function (:func:`contracts_from_drl`; the parameter order is the ``def``'s). A :class:`StepBinding` binds
-a contract to one plan step's objects (original names, parameter *i* ↦ argument *i*); :func:`bindings_from_plan`
-reads them from ``plan.json`` (``{"steps": [{"skill": …, "args": […]}]}``, DESIGN.md §7), and
-:func:`goal_from_plan` the goal literals it records (PDDL names, decoded with :func:`onedemo.names.original_name`).
+A step's contract is the action schema of its skill (:class:`onedemo.planning.pddl.Action`: parameters,
+preconditions, effects, inequalities). ``plan.json`` carries it whole for every step
+(:mod:`onedemo.planning.contracts`); a skill library, when given, supplies it from the records instead
+(:func:`onedemo.planning.pddl.action_from_skill`). A :class:`StepBinding` binds a contract to one plan step's
+objects (original names, parameter *i* ↦ argument *i*) and grounds it with the one STRIPS semantics of
+:mod:`onedemo.planning.grounding`. :func:`bindings_from_plan` reads the steps of ``plan.json``
+(``{"steps": [{"skill": …, "args": […], "contract": {…}}]}``, ``docs/formats.md``) and :func:`goal_from_plan`
+the goal literals it records (PDDL names, decoded with :func:`onedemo.names.original_name`).
 
 The convention between ``onedemo plan`` and the executor: the *i*-th call of a function named like a step's
 skill, in execution order, is step *i* of ``plan.json``.
@@ -16,115 +17,49 @@ from __future__ import annotations
 
 import json
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
 from onedemo.errors import ProgramError
 from onedemo.jsonfile import read_text
 from onedemo.names import original_name
+from onedemo.planning.contracts import contract_from_json
+from onedemo.planning.grounding import GroundAction, ground_step
+from onedemo.planning.pddl import Action, action_from_skill
 from onedemo.scene.network import Triplet
-from onedemo.skill.model import Literal, Skill
+from onedemo.skill.model import Skill
 
-_DEF = re.compile(r"^def\s+([A-Za-z_]\w*)\s*\(([^)]*)\)\s*:")
-_CONDITION = re.compile(r"^\s+#\s*(pre|effect):\s*(.+?)\s*$")
 _ATOM = re.compile(r"^\(([^()\s]+)((?:\s+[^()\s]+)*)\)$")
-
-
-@dataclass(frozen=True)
-class Contract:
-    """The checkable part of a skill: parameter variables, preconditions, effects, inequalities."""
-
-    name: str
-    parameters: tuple[str, ...]
-    preconditions: tuple[Literal, ...]
-    effects: tuple[Literal, ...]
-    inequalities: tuple[tuple[str, str], ...] = ()
 
 
 @dataclass(frozen=True)
 class StepBinding:
     """A plan step: a contract and the objects bound to its parameters, in parameter order (original names)."""
 
-    contract: Contract
+    contract: Action
     objects: tuple[str, ...]
 
     @classmethod
     def of(cls, skill: Skill, objects: Sequence[str]) -> StepBinding:
         """The binding of a skill record to objects."""
-        return cls(contract_of(skill), tuple(objects))
+        return cls(action_from_skill(skill), tuple(objects))
 
     @property
     def name(self) -> str:
         """The skill name."""
         return self.contract.name
 
-    def fact(self, literal: Literal) -> Triplet:
-        """The literal's atom grounded with this step's objects."""
-        index = {var: i for i, var in enumerate(self.contract.parameters)}
-        return Triplet(literal.label, tuple(self.objects[index[a]] for a in literal.args))
-
-    def same_objects(self) -> list[tuple[str, str]]:
-        """Inequalities this binding violates, as object pairs."""
-        index = {var: i for i, var in enumerate(self.contract.parameters)}
-        pairs = [(self.objects[index[a]], self.objects[index[b]]) for a, b in self.contract.inequalities]
-        return [(a, b) for a, b in pairs if a == b]
+    @cached_property
+    def grounded(self) -> GroundAction:
+        """The contract grounded on the step's objects."""
+        return ground_step(self.contract, self.objects)
 
     def pddl(self) -> str:
         """The step as ``(skill obj…)`` with the original names."""
         return "(" + " ".join((self.name, *self.objects)) + ")"
-
-
-def contract_of(skill: Skill) -> Contract:
-    """The contract of a skill record."""
-    return Contract(
-        skill.name,
-        tuple(p.var for p in skill.parameters),
-        skill.preconditions,
-        skill.effects,
-        skill.inequalities,
-    )
-
-
-def contracts_from_drl(text: str, source: str = "<program>") -> dict[str, Contract]:
-    """The contracts written as ``# pre:`` / ``# effect:`` comments in the skill functions of a DRL file.
-
-    Raises:
-        ProgramError: A condition comment is not a PDDL literal over the function's parameters.
-    """
-    found: dict[str, tuple[tuple[str, ...], list[Literal], list[Literal]]] = {}
-    current: str | None = None
-    for number, line in enumerate(text.splitlines(), start=1):
-        head = _DEF.match(line)
-        if head:
-            current = head.group(1)
-            params = tuple(p.strip() for p in head.group(2).split(",") if p.strip())
-            found[current] = (params, [], [])
-            continue
-        if line and not line[0].isspace():
-            current = None
-        condition = _CONDITION.match(line)
-        if condition and current is not None:
-            params, pre, eff = found[current]
-            literal = _literal(condition.group(2), params, source, number)
-            (pre if condition.group(1) == "pre" else eff).append(literal)
-    return {
-        name: Contract(name, params, tuple(pre), tuple(eff)) for name, (params, pre, eff) in found.items() if pre or eff
-    }
-
-
-def _literal(text: str, params: Sequence[str], source: str, line: int) -> Literal:
-    negated = text.startswith("(not ") and text.endswith(")")
-    atom = text[5:-1].strip() if negated else text
-    match = _ATOM.match(atom)
-    if match is None:
-        raise ProgramError(source, line, f"expected a PDDL literal such as (label ?a ?b), found {text!r}")
-    args = tuple(a.removeprefix("?") for a in match.group(2).split())
-    unknown = [a for a in args if a not in params]
-    if unknown:
-        raise ProgramError(source, line, f"expected parameters of the function, found {unknown[0]!r} in {text!r}")
-    return Literal(match.group(1), args, negated)
 
 
 def read_plan(path: Path | str) -> dict[str, Any]:
@@ -139,28 +74,40 @@ def read_plan(path: Path | str) -> dict[str, Any]:
     except json.JSONDecodeError as err:
         raise ProgramError(str(path), err.lineno, f"expected a plan as JSON, found invalid JSON ({err.msg})") from err
     if not isinstance(value, dict) or not isinstance(value.get("steps"), list):
-        raise ProgramError(str(path), 1, "field 'steps': expected a list of {skill, args}")
+        raise ProgramError(str(path), 1, "field 'steps': expected a list of {skill, args, contract}")
     return value
 
 
-def bindings_from_plan(path: Path | str, contracts: Mapping[str, Contract]) -> list[StepBinding]:
-    """The steps of ``plan.json`` bound to their contracts.
+def bindings_from_plan(
+    path: Path | str, skills: Sequence[Skill] | None = None, functions: Collection[str] | None = None
+) -> list[StepBinding]:
+    """The steps of ``plan.json`` bound to their contracts: each step's own, or the library's when given.
+
+    Args:
+        path: The ``plan.json`` file.
+        skills: The skill library's records, which then supply the contracts.
+        functions: The functions the program defines; every step's skill must be one when given.
 
     Raises:
-        ProgramError: The file is malformed, names an unknown skill or gives the wrong number of objects.
+        ProgramError: The file is malformed, a contract is missing or malformed, a skill is not in the given
+            library, or a step gives the wrong number of objects.
     """
+    path = Path(path)
     value = read_plan(path)
+    records: Mapping[str, Action] | None = (
+        {s.name: action_from_skill(s) for s in skills} if skills is not None else None
+    )
     out: list[StepBinding] = []
     for i, item in enumerate(value["steps"]):
         name = item.get("skill") if isinstance(item, dict) else None
         args = item.get("args") if isinstance(item, dict) else None
         if not isinstance(name, str) or not isinstance(args, list) or not all(isinstance(a, str) for a in args):
             raise ProgramError(str(path), 0, f"field 'steps[{i}]': expected {{'skill': name, 'args': [names]}}")
-        if name not in contracts:
+        if functions is not None and name not in functions:
             raise ProgramError(
                 str(path), 0, f"field 'steps[{i}].skill': expected a skill of the program, found {name!r}"
             )
-        contract = contracts[name]
+        contract = _contract(item, i, name, records, path)
         if len(args) != len(contract.parameters):
             raise ProgramError(
                 str(path),
@@ -169,6 +116,23 @@ def bindings_from_plan(path: Path | str, contracts: Mapping[str, Contract]) -> l
             )
         out.append(StepBinding(contract, tuple(args)))
     return out
+
+
+def _contract(item: dict[str, Any], i: int, name: str, records: Mapping[str, Action] | None, path: Path) -> Action:
+    if records is not None:
+        if name not in records:
+            raise ProgramError(
+                str(path), 0, f"field 'steps[{i}].skill': expected a skill of the library, found {name!r}"
+            )
+        return records[name]
+    if "contract" not in item:
+        raise ProgramError(
+            str(path),
+            0,
+            f"field 'steps[{i}].contract': expected the step's contract as onedemo plan writes it, found none "
+            "(plan again, or give the skill library with --library)",
+        )
+    return contract_from_json(name, item["contract"], str(path), f"steps[{i}].contract", ProgramError)
 
 
 def goal_from_plan(path: Path | str) -> list[tuple[Triplet, bool]] | None:

@@ -27,13 +27,13 @@ from enum import Enum
 
 from onedemo.codegen.drl import GripperIO
 from onedemo.geometry import Pose, posx_from_pose
+from onedemo.planning.grounding import facts_of
 from onedemo.scene.files import Scene
 from onedemo.scene.network import SemanticNetwork
 from onedemo.scene.predicates import PredicateSet
 from onedemo.sim.cell import Cell
 from onedemo.sim.contract import StepBinding
 from onedemo.sim.interpreter import Interpreter, Posx, Program, Value, parse_program
-from onedemo.skill.model import Literal
 
 
 class Status(Enum):
@@ -187,7 +187,7 @@ class _Checker:
             )
         if self.on_step is not None:
             self.on_step(self.cell, number)
-        failed = self._check(step, step.contract.preconditions, inequalities=True)
+        failed = self._check(step, effects=False)
         if failed:
             self._stop(
                 number,
@@ -207,7 +207,7 @@ class _Checker:
         number, t_start = self._current
         step = self.steps[number - 1]
         self.cell.wait(self.config.settle_s)
-        failed = self._check(step, step.contract.effects, inequalities=False)
+        failed = self._check(step, effects=True)
         if failed:
             self._stop(
                 number,
@@ -220,17 +220,12 @@ class _Checker:
         self.done.append(StepReport(number, step.pddl(), Status.COMPLETED, (), t_start, self.cell.t_s))
         self._current = None
 
-    def _check(self, step: StepBinding, literals: Sequence[Literal], inequalities: bool) -> tuple[FailedFact, ...]:
+    def _check(self, step: StepBinding, effects: bool) -> tuple[FailedFact, ...]:
+        """The step's preconditions (before it) or effects (after it) that the live network does not show."""
         self.network = self.cell.network(self.network, self.predicates)
-        failed: list[FailedFact] = []
-        for literal in literals:
-            fact = step.fact(literal)
-            found = fact in self.network.facts
-            if found == literal.negated:
-                failed.append(FailedFact(str(fact), not literal.negated, found))
-        if inequalities:
-            failed += [FailedFact(f"(not (= {a} {b}))", True, False) for a, b in step.same_objects()]
-        return tuple(failed)
+        state = facts_of(self.network.facts)
+        failed = step.grounded.unmet_effects(state) if effects else step.grounded.missing(state)
+        return tuple(FailedFact(f.atom.pddl(), not f.negated, f.negated) for f in failed)
 
     def _live(self, obj: str, given: Value) -> Value:
         pose = self.cell.observation().poses.get(obj) or self.cell.header.fixed_poses.get(obj)

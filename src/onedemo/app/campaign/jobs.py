@@ -1,0 +1,134 @@
+"""The campaign's shared units of work, as frozen values that pickle, and the worker functions run on them.
+
+Many problems need the same work: a domain repeated across volunteers, an ablation that changes no PDDL, or
+two domains whose plans coincide. Each kind of work is therefore keyed by what determines its result, and done
+once per key:
+
+- a planner call (:class:`PlanJob`) by its domain and problem text (:data:`TaskKey`);
+- a check in the reference model (:class:`CheckJob`) by the plan, what its skills do in reference terms, and
+  the init and goal arrangements (:data:`CheckKey`);
+- an execution in physics (:class:`ExecutionJob`) by the task, the init and goal scenes and the JSON records
+  of the skills the plan uses, from which the program is generated (:data:`RunKey`).
+
+:func:`plan`, :func:`check` and :func:`execute` are what a worker runs; each takes one job and returns data.
+An execution writes the plan folder of ``onedemo plan`` into a temporary directory and runs it with
+:func:`onedemo.app.simulate.simulate_folder`, open loop and, when a closed-loop variant needs it, closed loop.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from onedemo.app.plan import render_plan_folder
+from onedemo.planning.diagnose import Diagnosis
+from onedemo.planning.session import PlanReport, plan_task
+from onedemo.planning.task import PlanningTask, PlanResult
+from onedemo.planning.validate import ValidationReport
+from onedemo.scene.files import Scene
+from onedemo.skill.model import Skill
+from onedemo.study.arrangement import Arrangement
+from onedemo.study.reference import ReferenceCheck, check_plan
+
+TaskKey = tuple[str, str]
+"""The domain and problem PDDL of a planner call."""
+ReferenceActions = tuple[tuple[str, tuple[str, ...]], ...]
+CheckKey = tuple[tuple[str, ...], tuple[ReferenceActions, ...], int, int]
+"""The plan's steps in PDDL, each step's reference actions, the init and goal indices."""
+RunKey = tuple[TaskKey, int, int, tuple[str, ...]]
+"""The task, the init and goal indices, the JSON records of the plan's skills (sorted by name)."""
+
+
+@dataclass(frozen=True)
+class PlanJob:
+    """One planner call."""
+
+    task: PlanningTask
+    planner: str
+    optimal: bool
+
+
+@dataclass(frozen=True)
+class PlanReply:
+    """What a planner call gave: the plan, its validation, or the diagnosis of its absence."""
+
+    result: PlanResult
+    validation: ValidationReport | None
+    diagnosis: Diagnosis | None
+
+
+@dataclass(frozen=True)
+class CheckJob:
+    """One plan to check in the reference model: its steps (skills with original object names) and scenes."""
+
+    steps: tuple[tuple[Skill, tuple[str, ...]], ...]
+    init: Arrangement
+    goal: Arrangement
+
+
+@dataclass(frozen=True)
+class ExecutionJob:
+    """One program to run in physics.
+
+    Attributes:
+        report: The planning report the program is generated from.
+        init: The scene the cell starts in.
+        goal: The scene to reach.
+        skills: The records of the plan's skills.
+        closed_loop: Also run closed loop (frames re-measured before each skill).
+    """
+
+    report: PlanReport
+    init: Scene
+    goal: Scene
+    skills: tuple[Skill, ...]
+    closed_loop: bool
+
+
+@dataclass(frozen=True)
+class Run:
+    """One execution: goal reached, why not, the step that failed."""
+
+    reached: bool
+    reason: str = ""
+    failed_step: int | None = None
+
+
+@dataclass(frozen=True)
+class Runs:
+    """The open-loop run of a program and, when asked for, its closed-loop run."""
+
+    open_loop: Run
+    closed_loop: Run | None
+
+
+def plan(job: PlanJob) -> PlanReply:
+    """Plans one task, each found plan replayed in onedemo's semantics (and checked in the reference model later)."""
+    return PlanReply(*plan_task(job.task, job.planner, optimal=job.optimal, validator="replay"))
+
+
+def check(job: CheckJob) -> ReferenceCheck:
+    """Checks one plan in the reference model."""
+    return check_plan(job.steps, job.init, job.goal)
+
+
+def execute(job: ExecutionJob) -> Runs:
+    """Writes the plan folder of ``onedemo plan`` and runs it open loop, then (when asked) closed loop."""
+    from onedemo.app.simulate import simulate_folder
+    from onedemo.sim.executor import ExecutorConfig
+
+    files = render_plan_folder(job.report, job.init, job.goal)
+    runs: list[Run] = []
+    with tempfile.TemporaryDirectory(prefix="onedemo-study-") as tmp:
+        for name, text in files.items():
+            (Path(tmp) / name).write_text(text, encoding="utf-8")
+        for live in (False, True) if job.closed_loop else (False,):
+            result = simulate_folder(tmp, job.skills, ExecutorConfig(live_frames=live), images=False)
+            if result.reached:
+                runs.append(Run(True))
+            elif not result.execution.ok:
+                runs.append(Run(False, result.execution.reason, result.execution.failed_step))
+            else:
+                runs.append(Run(False, "the program ran but the goal does not hold: " + " ".join(result.unmet)))
+    return Runs(runs[0], runs[1] if job.closed_loop else None)
