@@ -5,10 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from onedemo.demo.events import read_events
-from onedemo.demo.log import write_log
-from onedemo.rosbag.importer import import_bag
-from onedemo.rosbag.topics import load_topic_map
+from onedemo.app.record import count_segments, import_bag_to_log
 from onedemo.scene.codec import Event
 
 
@@ -22,12 +19,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Imports the bag and writes the log."""
-    topics = load_topic_map(args.map)
-    script = read_events(args.events) if args.events else None
-    result = import_bag(args.bag, topics, script)
-    write_log(args.out, result.header, result.records)
+    result = import_bag_to_log(args.bag, args.map, args.out, args.events)
     frames = sum(1 for r in result.records if not isinstance(r, Event))
-    segments = sum(1 for r in result.records if isinstance(r, Event) and r.kind == "start")
+    segments = count_segments(result.records)
     print(f"wrote {args.out}: {frames} frames, {segments} segment(s) from {result.messages} messages")
     if result.skipped:
         print(f"  skipped {result.skipped} pose message(s): bad quaternion or frame not reachable through tf")

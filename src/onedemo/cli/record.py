@@ -5,12 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from onedemo.demo.events import EventScript, read_events
-from onedemo.demo.log import write_log
-from onedemo.scene.codec import Event
-from onedemo.vision.camera import load_camera
-from onedemo.vision.markers import load_markers
-from onedemo.vision.record import RecordingReport, build_log, detect_objects
+from onedemo.app.record import CameraInput, count_segments, record_from_camera
+from onedemo.vision.record import RecordingReport
 from onedemo.vision.tracks import FilterSettings
 
 
@@ -31,30 +27,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Records, filters and writes the log; prints a summary."""
-    camera = load_camera(args.camera)
-    markers = load_markers(args.markers)
+    frames_from = CameraInput(args.video, args.images, args.device, args.fps)
     settings = FilterSettings(max_jump_m=args.max_jump, median_window=max(1, args.median))
-    size = (camera.width, camera.height)
-    if args.device is not None:
-        from onedemo.vision.live import record_live
-
-        sightings, script = record_live(args.device, camera, markers)
-        source = f"device {args.device}"
-    else:
-        from onedemo.vision.source import folder_frames, video_frames
-
-        script = read_events(args.events) if args.events else EventScript("(no events file)")
-        frames = video_frames(args.video, size, args.fps) if args.video else folder_frames(args.images, size, args.fps)
-        sightings = detect_objects(frames, camera, markers)
-        source = str(args.video or args.images)
-    report = build_log(sightings, markers, script, settings, {"source": "camera", "input": source})
-    write_log(args.out, report.header, report.records)
+    report = record_from_camera(args.camera, args.markers, frames_from, args.out, args.events, settings)
     _summary(report, args.out, has_events=args.events is not None or args.device is not None)
     return 0
 
 
 def _summary(report: RecordingReport, out: Path, *, has_events: bool) -> None:
-    segments = sum(1 for r in report.records if isinstance(r, Event) and r.kind == "start")
+    segments = count_segments(report.records)
     print(f"wrote {out}: {report.frames} frames, {segments} segment(s)")
     for name, track in report.tracks.items():
         print(
