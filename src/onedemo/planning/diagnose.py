@@ -26,20 +26,21 @@ from onedemo.names import original_name
 from onedemo.planning.grounding import GroundAction, ground
 from onedemo.planning.pddl import Domain
 from onedemo.planning.problem import Fact, Problem
+from onedemo.scene.predicates import CLEAR_FROM_TOP, GRIPPER_EMPTY, HOLDING, OCCUPYING_SPOT, SPOT_EMPTY, STACKED_ON
 
 PHRASES: Mapping[tuple[str, bool], tuple[str, str]] = {
-    ("is_clear_from_top", True): ("makes a stacked {0} clear from the top", "taking {off}"),
-    ("is_clear_from_top", False): ("puts anything on top of a {0}", "stacking an object on a {0}"),
-    ("is_stacked_on", True): ("puts a {0} on {1b}", "stacking a {0} on {1b}"),
-    ("is_stacked_on", False): ("takes a {0} off {1b}", "taking a {0} off {1b}"),
-    ("is_holding", True): ("makes the gripper hold a {1}", "picking up a {1}"),
-    ("is_holding", False): ("makes the gripper let go of a {1}", "putting a held {1} down"),
-    ("is_occupying_spot", True): ("puts a {0} down on a {1}", "putting a {0} down on a free {1}"),
-    ("is_occupying_spot", False): ("takes a {0} away from a {1}", "picking a {0} up from a {1}"),
-    ("is_spot_empty", True): ("frees an occupied {0}", "picking an object up from a {0}"),
-    ("is_spot_empty", False): ("puts anything on a free {0}", "putting an object down on a free {0}"),
-    ("is_gripper_empty", True): ("empties the {0}", "putting a held object down"),
-    ("is_gripper_empty", False): ("makes the {0} hold anything", "picking an object up"),
+    (CLEAR_FROM_TOP, True): ("makes a stacked {0} clear from the top", "taking {off}"),
+    (CLEAR_FROM_TOP, False): ("puts anything on top of a {0}", "stacking an object on a {0}"),
+    (STACKED_ON, True): ("puts a {0} on {1b}", "stacking a {0} on {1b}"),
+    (STACKED_ON, False): ("takes a {0} off {1b}", "taking a {0} off {1b}"),
+    (HOLDING, True): ("makes the gripper hold a {1}", "picking up a {1}"),
+    (HOLDING, False): ("makes the gripper let go of a {1}", "putting a held {1} down"),
+    (OCCUPYING_SPOT, True): ("puts a {0} down on a {1}", "putting a {0} down on a free {1}"),
+    (OCCUPYING_SPOT, False): ("takes a {0} away from a {1}", "picking a {0} up from a {1}"),
+    (SPOT_EMPTY, True): ("frees an occupied {0}", "picking an object up from a {0}"),
+    (SPOT_EMPTY, False): ("puts anything on a free {0}", "putting an object down on a free {0}"),
+    (GRIPPER_EMPTY, True): ("empties the {0}", "putting a held object down"),
+    (GRIPPER_EMPTY, False): ("makes the {0} hold anything", "picking an object up"),
 }
 """(predicate, made true?) → what no skill does and which demonstration supplies it, over argument classes."""
 
@@ -209,6 +210,6 @@ def _covering(lit: Fact, problem: Problem) -> str | None:
     """The class of the object sitting on ``lit``'s first argument initially, if any."""
     types = problem.object_types
     for fact in problem.init:
-        if fact.label == "is_stacked_on" and lit.args and fact.args[1] == lit.args[0]:
+        if fact.label == STACKED_ON and lit.args and fact.args[1] == lit.args[0]:
             return original_name(types[fact.args[0]])
     return None

@@ -22,6 +22,21 @@ import numpy as np
 from onedemo.scene.geometry_arrays import BoolArray, FloatArray, IntArray, SceneArrays
 from onedemo.scene.model import GRIPPER, OBJECT, SPOT, Node
 
+HOLDING = "is_holding"
+"""``is_holding(g, o)``: the gripper holds the object."""
+STACKED_ON = "is_stacked_on"
+"""``is_stacked_on(a, b)``: object a rests on object b."""
+OCCUPYING_SPOT = "is_occupying_spot"
+"""``is_occupying_spot(o, s)``: the object stands on the spot (only the bottom of a stack)."""
+CLOSE_TO = "is_close_to"
+"""``is_close_to(a, b)``: the xy centres are near (optional)."""
+GRIPPER_EMPTY = "is_gripper_empty"
+"""``is_gripper_empty(g)``: no ``is_holding(g, ·)``."""
+SPOT_EMPTY = "is_spot_empty"
+"""``is_spot_empty(s)``: no ``is_occupying_spot(·, s)``."""
+CLEAR_FROM_TOP = "is_clear_from_top"
+"""``is_clear_from_top(o)``: no ``is_stacked_on(·, o)``."""
+
 Done = Mapping[str, BoolArray]
 """Relations already evaluated in this update: name -> (N, N) truth matrix."""
 
@@ -166,12 +181,12 @@ def _distance_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
 
 
 def _held_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
-    held: BoolArray = np.asarray(done["is_holding"].any(axis=0))
+    held: BoolArray = np.asarray(done[HOLDING].any(axis=0))
     return np.where(held[ia], math.inf, 0.0)
 
 
 def _held_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
-    holding = done["is_holding"]
+    holding = done[HOLDING]
     return math.inf if any(bool(holding[g, a]) for g in range(len(sa.nodes))) else 0.0
 
 
@@ -241,7 +256,7 @@ def _not_held() -> Condition:
 
 
 IS_HOLDING = Relation(
-    "is_holding",
+    HOLDING,
     (GRIPPER, OBJECT),
     (
         Condition("gripper closed", _open_v, _open_n, 0.0, 0.0),
@@ -250,7 +265,7 @@ IS_HOLDING = Relation(
     "{0} holds {1}",
 )
 IS_STACKED_ON = Relation(
-    "is_stacked_on",
+    STACKED_ON,
     (OBJECT, OBJECT),
     (
         _not_held(),
@@ -260,7 +275,7 @@ IS_STACKED_ON = Relation(
     "{0} sits on {1}",
 )
 IS_OCCUPYING_SPOT = Relation(
-    "is_occupying_spot",
+    OCCUPYING_SPOT,
     (OBJECT, SPOT),
     (
         _not_held(),
@@ -270,21 +285,21 @@ IS_OCCUPYING_SPOT = Relation(
     "{0} stands on {1}",
 )
 IS_CLOSE_TO = Relation(
-    "is_close_to",
+    CLOSE_TO,
     (OBJECT, OBJECT),
     (Condition("xy distance between the centres", _xy_distance_v, _xy_distance_n, 0.08, 0.10),),
     "{0} is close to {1}",
 )
 
 DEFAULT_DERIVED = (
-    Derived("is_gripper_empty", GRIPPER, "is_holding", 0, "{0} holds nothing"),
-    Derived("is_spot_empty", SPOT, "is_occupying_spot", 1, "{0} is free"),
-    Derived("is_clear_from_top", OBJECT, "is_stacked_on", 1, "nothing is on top of {0}"),
+    Derived(GRIPPER_EMPTY, GRIPPER, HOLDING, 0, "{0} holds nothing"),
+    Derived(SPOT_EMPTY, SPOT, OCCUPYING_SPOT, 1, "{0} is free"),
+    Derived(CLEAR_FROM_TOP, OBJECT, STACKED_ON, 1, "nothing is on top of {0}"),
 )
 
 
 def default_predicates(close_to: bool = False) -> PredicateSet:
-    """The default predicates of DESIGN.md §4, with ``is_close_to`` when asked for."""
+    """The default predicates (docs/formats.md, "Default predicates"), with ``is_close_to`` when asked for."""
     relations: tuple[Relation, ...] = (IS_HOLDING, IS_STACKED_ON, IS_OCCUPYING_SPOT)
     if close_to:
         relations = (*relations, IS_CLOSE_TO)

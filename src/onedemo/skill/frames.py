@@ -20,10 +20,9 @@ from collections.abc import Mapping
 
 from onedemo.geometry import Pose
 from onedemo.scene.network import SemanticNetwork, Triplet
+from onedemo.scene.predicates import HOLDING
 from onedemo.skill.diff import PiSets
 from onedemo.skill.model import FrameChoice
-
-HOLDING = "is_holding"
 
 
 def held_object(facts: frozenset[Triplet]) -> str | None:

@@ -13,34 +13,30 @@ from collections.abc import Collection
 
 from onedemo.names import code_identifier
 from onedemo.scene.model import SPOT
+from onedemo.scene.predicates import OCCUPYING_SPOT, STACKED_ON
 from onedemo.skill.model import Literal, Parameter
-
-HOLDING = "is_holding"
-PLACES = ("is_stacked_on", "is_occupying_spot")
+from onedemo.skill.pattern import Support, effect_pattern
 
 
 def skill_name(parameters: tuple[Parameter, ...], effects: tuple[Literal, ...]) -> str:
     """A name for a skill from its effects, e.g. ``stack_cube_on_cube``."""
     cls = {p.var: code_identifier(p.cls) for p in parameters}
-    grasped = [e.args[1] for e in effects if e.label == HOLDING and not e.negated]
-    released = [e.args[1] for e in effects if e.label == HOLDING and e.negated]
-    if grasped:
-        obj = grasped[0]
-        left = _support(effects, obj, negated=True)
-        if left and left[0][0] == "is_stacked_on":
+    pattern = effect_pattern(effects)
+    if pattern.grasped:
+        obj = pattern.grasped[0]
+        left = pattern.left(obj)
+        if left and left[0][0] == STACKED_ON:
             return f"unstack_{cls[obj]}_from_{cls[left[0][1]]}"
         return f"pick_{cls[obj]}" + (f"_from_{_noun(left[0], cls)}" if left else "")
-    if released:
-        obj = released[0]
-        onto = _support(effects, obj, negated=False)
-        if onto and onto[0][0] == "is_stacked_on":
+    if pattern.released:
+        obj = pattern.released[0]
+        onto = pattern.onto(obj)
+        if onto and onto[0][0] == STACKED_ON:
             return f"stack_{cls[obj]}_on_" + "_and_".join(cls[n] for _, n in onto)
         return f"place_{cls[obj]}" + (f"_on_{_noun(onto[0], cls)}" if onto else "")
-    moved = [e.args[0] for e in effects if e.label in PLACES]
-    if moved:
-        obj = moved[0]
-        left = _support(effects, obj, negated=True)
-        onto = _support(effects, obj, negated=False)
+    if pattern.moved:
+        obj = pattern.moved[0]
+        left, onto = pattern.left(obj), pattern.onto(obj)
         name = f"move_{cls[obj]}"
         name += f"_from_{_noun(left[0], cls)}" if left else ""
         name += f"_to_{_noun(onto[0], cls)}" if onto else ""
@@ -48,15 +44,9 @@ def skill_name(parameters: tuple[Parameter, ...], effects: tuple[Literal, ...]) 
     return "skill"
 
 
-def _support(effects: tuple[Literal, ...], obj: str, negated: bool) -> list[tuple[str, str]]:
-    return sorted(
-        (e.label, e.args[1]) for e in effects if e.label in PLACES and e.negated == negated and e.args[0] == obj
-    )
-
-
-def _noun(support: tuple[str, str], cls: dict[str, str]) -> str:
+def _noun(support: Support, cls: dict[str, str]) -> str:
     label, var = support
-    return SPOT if label == "is_occupying_spot" and cls[var] == SPOT else cls[var]
+    return SPOT if label == OCCUPYING_SPOT and cls[var] == SPOT else cls[var]
 
 
 def unique_name(name: str, taken: Collection[str]) -> str:

@@ -20,6 +20,7 @@ from typing import Any
 
 from onedemo.names import pddl_name
 from onedemo.skill.model import Skill
+from onedemo.skill.pattern import Support, effect_pattern
 from onedemo.study.arrangement import Arrangement
 
 REFERENCE_DOMAIN = """(define (domain tabletop-reference)
@@ -57,38 +58,23 @@ class Classification:
 
 
 def classify(skill: Skill) -> Classification:
-    """Classifies a learned skill by the pattern of its effects."""
+    """Classifies a learned skill by the pattern of its effects (:func:`onedemo.skill.pattern.effect_pattern`)."""
     kinds = {p.var: p.cls for p in skill.parameters}
-    add = [e for e in skill.effects if not e.negated]
-    gone = [e for e in skill.effects if e.negated]
+    pattern = effect_pattern(skill.effects)
 
-    def support(lits: Sequence[object], obj: str) -> tuple[str, str] | None:
-        for lit in lits:
-            label, args = lit.label, lit.args  # type: ignore[attr-defined]
-            if label in ("is_occupying_spot", "is_stacked_on") and args[0] == obj:
-                return ("spot" if kinds[args[1]] == "spot" else "block", args[1])
-        return None
+    def verb(supports: list[Support], on_spot: str, on_block: str) -> tuple[str, str] | None:
+        return ((on_spot if kinds[supports[0][1]] == "spot" else on_block), supports[0][1]) if supports else None
 
-    grasped = [e.args[1] for e in add if e.label == "is_holding"]
-    released = [e.args[1] for e in gone if e.label == "is_holding"]
-    if grasped and not released:
-        src = support(gone, grasped[0])
-        if src is not None:
-            verb = "pick" if src[0] == "spot" else "unstack"
-            return Classification(verb, ((verb, (grasped[0], src[1])),))
-    if released and not grasped:
-        dst = support(add, released[0])
-        if dst is not None:
-            verb = "place" if dst[0] == "spot" else "stack"
-            return Classification(verb, ((verb, (released[0], dst[1])),))
-    if not grasped and not released:
-        moved = [e.args[0] for e in add if e.label in ("is_occupying_spot", "is_stacked_on")]
-        if moved:
-            src, dst = support(gone, moved[0]), support(add, moved[0])
-            if src is not None and dst is not None:
-                first = "pick" if src[0] == "spot" else "unstack"
-                second = "place" if dst[0] == "spot" else "stack"
-                return Classification("move", ((first, (moved[0], src[1])), (second, (moved[0], dst[1]))))
+    grasped, released = pattern.grasped, pattern.released
+    if grasped and not released and (src := verb(pattern.left(grasped[0]), "pick", "unstack")):
+        return Classification(src[0], ((src[0], (grasped[0], src[1])),))
+    if released and not grasped and (dst := verb(pattern.onto(released[0]), "place", "stack")):
+        return Classification(dst[0], ((dst[0], (released[0], dst[1])),))
+    moved = [obj for obj in pattern.moved if pattern.onto(obj)]
+    if not grasped and not released and moved:
+        src, dst = verb(pattern.left(moved[0]), "pick", "unstack"), verb(pattern.onto(moved[0]), "place", "stack")
+        if src is not None and dst is not None:
+            return Classification("move", ((src[0], (moved[0], src[1])), (dst[0], (moved[0], dst[1]))))
     return Classification("other", ())
 
 
