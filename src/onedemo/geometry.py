@@ -161,10 +161,5 @@ def pose_from_urpose(values: Sequence[float]) -> Pose:
     return Pose.from_list([*values[:3], *quat])
 
 
-def half_extents_in_world(rotation: FloatArray, size: FloatArray) -> FloatArray:
-    """Half extents of the world-axis-aligned box that bounds a rotated box of full ``size``."""
-    return np.asarray(np.abs(rotation) @ (np.asarray(size) / 2.0), dtype=float)
-
-
 TOOL_DOWN = (1.0, 0.0, 0.0, 0.0)
 """The TCP orientation of a grasp from above: z axis pointing down."""

@@ -3,7 +3,7 @@ from pathlib import Path
 from onedemo.demo.log import read_log
 from onedemo.demo.segment import segments
 from onedemo.skill.extract import extract
-from onedemo.study.arrangement import arrangement_from, arrangement_of_scene, scene_of
+from onedemo.study.arrangement import arrangement_from, scene_of
 from onedemo.study.reference import check_plan, classify, reference_problem
 
 SPOTS = ["spot_1", "spot_2", "spot_3"]
@@ -31,9 +31,13 @@ def test_a_whole_pick_and_place_is_a_move(tmp_path: Path) -> None:
     assert [verb for verb, _ in kind.actions] == ["pick", "place"]
 
 
-def test_arrangements_round_trip_through_scenes() -> None:
+def test_an_arrangement_becomes_a_scene_whose_network_has_its_stacks() -> None:
+    from onedemo.scene.files import scene_network
+
     arrangement = arrangement_from({"spot_1": ["yellow", "green"], "spot_3": ["red"]}, SPOTS)
-    assert arrangement_of_scene(scene_of(arrangement)) == arrangement
+    network = scene_network(scene_of(arrangement))
+    assert network.holds("is_occupying_spot", "yellow", "spot_1") and network.holds("is_stacked_on", "green", "yellow")
+    assert network.holds("is_occupying_spot", "red", "spot_3") and network.holds("is_spot_empty", "spot_2")
     assert arrangement.describe() == "spot_1: yellow<green | spot_2: - | spot_3: red"
 
 

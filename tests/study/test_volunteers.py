@@ -1,7 +1,6 @@
 import numpy as np
 
-from onedemo.study.arrangement import Arrangement
-from onedemo.study.volunteers import STYLES, end_of_script, make_volunteers, plan_script
+from onedemo.study.volunteers import STYLES, make_volunteers, plan_script
 
 
 def test_volunteers_are_reproducible_for_a_seed() -> None:
@@ -39,7 +38,8 @@ def test_scripts_are_feasible_and_never_put_a_cube_back_where_it_was() -> None:
                 assert below, (v.index, action)
                 stacks[below[0]].append(action.obj)
                 held = None
-        assert isinstance(end_of_script(v.start, v.script), Arrangement)
+        assert held is None
+        assert sorted(c for cubes in stacks.values() for c in cubes) == sorted(c for _, s in v.start.stacks for c in s)
 
 
 def test_the_repeating_volunteer_unstacks_several_times() -> None:

@@ -25,10 +25,6 @@ class Triplet:
     def __str__(self) -> str:
         return "(" + " ".join((self.label, *self.nodes)) + ")"
 
-    def renamed(self, mapping: Mapping[str, str]) -> Triplet:
-        """The same fact with its nodes renamed through ``mapping`` (unmapped nodes stay)."""
-        return Triplet(self.label, tuple(mapping.get(n, n) for n in self.nodes))
-
 
 def _no_nodes() -> Mapping[str, Node]:
     return FrozenMap({})

@@ -70,18 +70,3 @@ def scene_of(arrangement: Arrangement, header: Header | None = None, source: str
             z += height
     poses.update(header.fixed_poses)
     return Scene(source, header, Observation(0.0, FrozenMap(poses), False))
-
-
-def arrangement_of_scene(scene: Scene) -> Arrangement:
-    """Reads back an arrangement from a scene: each cube to its nearest spot, stacks ordered by height."""
-    header = scene.header
-    spots = [n.name for n in header.nodes if n.kind == "spot"]
-    stacks: dict[str, list[tuple[float, str]]] = {s: [] for s in spots}
-    for node in header.nodes:
-        if node.kind != "object" or node.name not in scene.observation.poses:
-            continue
-        pose = scene.observation.poses[node.name]
-        spot_poses = {s: scene.observation.poses.get(s, header.fixed_poses.get(s)) for s in spots}
-        nearest = min(spots, key=lambda s: float(np.hypot(*np.subtract(pose.position[:2], spot_poses[s].position[:2]))))  # type: ignore[union-attr]
-        stacks[nearest].append((pose.position[2], node.name))
-    return arrangement_from({s: [c for _, c in sorted(v)] for s, v in stacks.items()}, spots)

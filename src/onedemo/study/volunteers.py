@@ -155,16 +155,3 @@ def _put(stacks: dict[str, list[str]], target: str, obj: str) -> None:
             cubes.append(obj)
             return
     raise ValueError(f"no stack ends with {target!r}")
-
-
-def end_of_script(start: Arrangement, script: tuple[Action, ...]) -> Arrangement:
-    """The arrangement after a script (for checks)."""
-    stacks = {s: list(c) for s, c in start.stacks}
-    for action in script:
-        if action.verb in ("pick", "pick_and_place"):
-            for cubes in stacks.values():
-                if cubes and cubes[-1] == action.obj:
-                    cubes.pop()
-        if action.verb in ("place", "pick_and_place"):
-            _put(stacks, action.target, action.obj)
-    return arrangement_from(stacks, list(stacks))
