@@ -114,7 +114,6 @@ def test_plan_example_has_every_field_and_replays_on_the_scene_example(tmp_path:
         assert (match.group(1), tuple(original_name(a) for a in match.group(2).split())) in state
 
 
-@pytest.mark.xfail(strict=False, reason="src docstrings are being repointed")
 def test_nothing_cites_the_design_file() -> None:
     files = [ROOT / "README.md", *(ROOT / "docs").rglob("*"), *(ROOT / "src").rglob("*")]
     generated = ("__pycache__", ".egg-info")  # build output, e.g. PKG-INFO copies the README of the last install

@@ -1,4 +1,4 @@
-"""The skill library on disk (docs/formats.md, "The skill library").
+"""The skill library on disk (docs/formats.md, "The skill library on disk").
 
 ``LIB/domain.pddl`` holds every kept skill; ``LIB/skills/<skill>.json`` is each skill's full record and
 ``LIB/skills/<skill>.drl`` its Doosan DRL function. :func:`load_library` validates every record and names

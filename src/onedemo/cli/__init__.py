@@ -1,4 +1,4 @@
-"""The ``onedemo`` command: one entry point, one thin module per subcommand (DESIGN.md §7).
+"""The ``onedemo`` command: one entry point, one thin module per subcommand (docs/formats.md, "Command line").
 
 Each subcommand module has ``add_arguments(parser)`` and ``run(args) -> int``; :data:`COMMANDS` lists them
 and feeds ``argparse``. Bad input surfaces as :class:`onedemo.errors.InputError` and is printed as one line

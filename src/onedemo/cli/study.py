@@ -1,8 +1,10 @@
-"""``onedemo study --out DIR [--volunteers N] [--seed S] [--jobs J] [--quick] [--satisficing]``: the campaign.
+"""``onedemo study --out DIR [--volunteers N] [--seed S] [--jobs J] [--start-method M] [--quick] [--satisficing]``.
 
-Runs :func:`onedemo.app.campaign.run_campaign` with a progress bar, prints the Table 4 analogue and the
-ablations, and writes ``DIR/report.json``, ``DIR/report.md``, ``DIR/volunteers.png``, ``DIR/ablations.png``
-and the volunteers' logs under ``DIR/logs``. ``--quick`` runs 3 volunteers and three of the variants.
+Runs the campaign, :func:`onedemo.app.campaign.run_campaign`, with a progress bar, prints the Table 4 analogue
+and the ablations, and writes ``DIR/report.json``, ``DIR/report.md``, ``DIR/volunteers.png``,
+``DIR/ablations.png`` and the volunteers' logs under ``DIR/logs``. ``--quick`` runs 3 volunteers and three of
+the variants. ``--start-method`` chooses how the ``--jobs`` worker processes start (``fork`` or ``spawn``);
+the report is the same either way.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from onedemo.app.campaign.pool import START_METHODS
 from onedemo.errors import InputError
 from onedemo.planning.planners import PLANNERS
 from onedemo.study.results import QUICK_VARIANTS, STUDY_PLANNER, VARIANTS
@@ -29,6 +32,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--volunteers", type=int, default=None, metavar="N", help="number of volunteers (8)")
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the whole campaign")
     parser.add_argument("--jobs", type=int, default=2, metavar="J", help="worker processes (2)")
+    parser.add_argument(
+        "--start-method",
+        choices=START_METHODS,
+        default="fork",
+        help="how worker processes start: fork (copies of this process, the default) or spawn (fresh "
+        "interpreters); the report is the same",
+    )
     parser.add_argument("--quick", action="store_true", help="3 volunteers, variants " + ", ".join(QUICK_VARIANTS))
     parser.add_argument("--planner", choices=sorted(PLANNERS), default=STUDY_PLANNER, help=f"planner ({STUDY_PLANNER})")
     parser.add_argument(
@@ -69,7 +79,15 @@ def run(args: argparse.Namespace) -> int:
             return lambda: progress.advance(task)
 
         result = run_campaign(
-            n, args.seed, args.out / "logs", args.jobs, variants, args.planner, stage, optimal=not args.satisficing
+            n,
+            args.seed,
+            args.out / "logs",
+            args.jobs,
+            variants,
+            args.planner,
+            stage,
+            optimal=not args.satisficing,
+            start_method=args.start_method,
         )
     report = write_report(result, args.out)
     print_report(console, report)
@@ -81,7 +99,8 @@ def run(args: argparse.Namespace) -> int:
 
 def print_report(console: Console, report: dict[str, Any]) -> None:
     """The Table 4 analogue and the ablations in the terminal."""
-    from onedemo.study.report import ablation_names, percent
+    from onedemo.study.markdown import percent
+    from onedemo.study.report_data import ablation_names
 
     o = report["overall"]
     table = Table(title=f"Table 4 analogue ({o['problems']} problems, method: {o['method']})")

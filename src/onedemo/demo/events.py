@@ -1,6 +1,6 @@
 """The events file of a recorded demonstration: the three buttons and the gripper state, by time.
 
-A recorded video, image folder or ROS 2 bag has no key presses, so the paper's buttons (DESIGN.md §3) come
+A recorded video, image folder or ROS 2 bag has no key presses, so the paper's buttons (docs/formats.md) come
 from a JSON Lines file beside it. Each non-empty line is one object with ``t`` (seconds from the start of the
 recording, non-decreasing) and either ``"event"`` (``start``, ``waypoint`` or ``stop``) or ``"gripper_closed"``
 (true or false, from then on). Lines starting with ``#`` are comments::

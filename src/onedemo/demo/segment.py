@@ -107,7 +107,7 @@ def segments(log: DemoLog, predicates: PredicateSet | None = None, split: bool =
 
     Args:
         log: The validated log.
-        predicates: The predicate set (defaults of DESIGN.md §4 when omitted).
+        predicates: The predicate set (defaults of docs/formats.md, "Default predicates" when omitted).
         split: Also cut each segment at its gripper events (:func:`split_at_gripper`).
 
     Returns:

@@ -1,4 +1,4 @@
-"""Conversion of a ROS 2 bag (sqlite3 or mcap storage) into a demonstration log (DESIGN.md §3).
+"""Conversion of a ROS 2 bag (sqlite3 or mcap storage) into a demonstration log (docs/formats.md).
 
 The bag is read with ``rosbags``' ``AnyReader`` (message definitions from the bag, ROS 2 Humble types as the
 fallback). First every topic the map names is checked to exist with the right type. Then the messages are replayed

@@ -1,6 +1,6 @@
 """The topic map ``topics.yaml``: which topics and tf frames of a ROS 2 bag are which objects of the cell.
 
-Each object of the log header (DESIGN.md §3) names its pose source: a tf child ``frame`` (from
+Each object of the log header (docs/formats.md) names its pose source: a tf child ``frame`` (from
 ``tf2_msgs/msg/TFMessage`` on the ``tf_topics``) or a ``topic`` of ``geometry_msgs/msg/PoseStamped``, or else a fixed
 ``pose`` in the world (static nodes such as spots). ``object2frame`` is the object's pose in the tracked frame
 (default identity), so ``object2world = frame2world @ object2frame``. The gripper state comes from a

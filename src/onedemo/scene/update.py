@@ -45,7 +45,7 @@ def update(
         network: G_k.
         observation: y_k; its poses may name a subset of the header's nodes.
         header: The nodes of the cell and the fixed poses.
-        predicates: The predicate set; the defaults of DESIGN.md §4 when omitted.
+        predicates: The predicate set; the defaults of docs/formats.md, "Default predicates" when omitted.
         evaluator: ``"vector"`` or ``"naive"``; both give the same result.
 
     Returns:

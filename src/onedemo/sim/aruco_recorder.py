@@ -18,7 +18,7 @@ forward kinematics; the gripper's own tag is often out of view when the arm is h
 gripper button), whose changes are noted at the physics step they happen. When the demonstration is over,
 :meth:`CameraRecorder.records` runs each object's track through the outlier filter of :mod:`onedemo.vision.tracks`
 and merges the frames with the teacher's button presses (:func:`onedemo.demo.events.merge`) into the records of
-a DESIGN.md §3 log; an object dropped by the filter or not seen is left out of that frame. :func:`observe_scene`
+a demonstration log; an object dropped by the filter or not seen is left out of that frame. :func:`observe_scene`
 takes a single frame of a still cell as a scene (the initial state of a planning problem, seen by the camera).
 """
 

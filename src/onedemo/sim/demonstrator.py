@@ -10,7 +10,7 @@ demonstration from the ``numpy.random.Generator`` passed in (:class:`Variation`)
 clearance, small grasp and release offsets and yaw, speed, pauses, and up to a few extra via waypoints on the way
 across. Frames are recorded at ``rate_hz`` from
 the physics state through :func:`onedemo.sim.perception.perceive`, with camera-like noise by default (σ 2 mm, 1°,
-2 % of detections dropped), so the result is a DESIGN.md §3 log (:meth:`VirtualTeacher.write`).
+2 % of detections dropped), so the result is a demonstration log (docs/formats.md) (:meth:`VirtualTeacher.write`).
 """
 
 from __future__ import annotations

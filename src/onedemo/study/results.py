@@ -3,8 +3,8 @@
 A :class:`Variant` is one way of learning skills from the same logs (the paper's method, the split, the
 ablations of the paper's Table 2). An :class:`Outcome` records what happened to one problem posed to one
 volunteer's domain: planned, valid in the reference model, executed open and closed loop, and why not.
-:class:`CampaignResult` gathers everything the report is made of. These records are data: the campaign of
-:mod:`onedemo.app.campaign` fills them, :mod:`onedemo.study.report` reads them.
+:class:`CampaignResult` gathers everything the report is made of. These records are frozen data: the campaign of
+:mod:`onedemo.app.campaign` builds each outcome once, :mod:`onedemo.study.report_data` reads them.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from onedemo.frozen import FrozenMap
 from onedemo.scene.predicates import PredicateSet, default_predicates
 from onedemo.skill.conditions import PAPER, Method
 from onedemo.skill.model import Skill
@@ -60,9 +61,27 @@ class Demonstration:
     duration_s: float
 
 
-@dataclass
+@dataclass(frozen=True)
 class Outcome:
-    """One (domain, problem) pair of one variant."""
+    """One (domain, problem) pair of one variant.
+
+    Attributes:
+        variant: The variant's name.
+        volunteer: The index of the volunteer who taught the domain.
+        init: The number of the init arrangement (from 1).
+        goal: The number of the goal arrangement (from 1).
+        planned: A valid plan was found.
+        valid: The reference model accepts the plan.
+        executed: The program reached the goal in physics, open loop.
+        steps: The plan's length.
+        move_steps: Its steps that are non-atomic moves.
+        reason: Why the problem failed (empty when it did not).
+        missing: The diagnosed missing skills, when there is no plan.
+        failed_step: The step at which execution failed open loop.
+        plan: The plan's steps in PDDL.
+        executed_closed_loop: The program reached the goal closed loop (``None`` when not measured).
+        closed_loop_reason: Why it did not.
+    """
 
     variant: str
     volunteer: int
@@ -101,18 +120,31 @@ class Outcome:
         }
 
 
-@dataclass
+@dataclass(frozen=True)
 class CampaignResult:
-    """Everything the report needs."""
+    """Everything the report needs.
 
-    volunteers: list[Volunteer]
-    demonstrations: list[Demonstration]
-    skills: dict[tuple[str, int], list[Skill]]
-    outcomes: list[Outcome]
-    flips: dict[str, int]
+    Attributes:
+        volunteers: The volunteers, in order.
+        demonstrations: What each did, in the same order.
+        skills: (variant name, volunteer index) → the skills the variant learned from the volunteer.
+        outcomes: One per problem of each variant's domain of each volunteer, in a fixed order.
+        flips: ``with_hysteresis`` and ``without_hysteresis`` → spurious flips over all logs.
+        variants: The variants run.
+        counts: The distinct work done (planner calls, reference checks, executions).
+        seconds: Wall time per stage.
+        planner: The planner's registry name.
+        optimal: Whether plans are optimal.
+    """
+
+    volunteers: tuple[Volunteer, ...]
+    demonstrations: tuple[Demonstration, ...]
+    skills: FrozenMap[tuple[str, int], tuple[Skill, ...]]
+    outcomes: tuple[Outcome, ...]
+    flips: FrozenMap[str, int]
     variants: tuple[Variant, ...]
-    counts: dict[str, int] = field(default_factory=dict)
-    seconds: dict[str, float] = field(default_factory=dict)
+    counts: FrozenMap[str, int] = field(default_factory=FrozenMap)
+    seconds: FrozenMap[str, float] = field(default_factory=FrozenMap)
     planner: str = STUDY_PLANNER
     optimal: bool = True
 

@@ -2,7 +2,7 @@
 
 A camera maps a point ``p_in_camera`` (x right, y down, z along the optical axis, OpenCV's convention) to pixels
 with the 3x3 matrix ``K`` and OpenCV's distortion coefficients ``(k1, k2, p1, p2[, k3, ...])``. ``camera2world``
-is the extrinsic calibration: the camera's pose in the world frame (DESIGN.md §2, z up), so that
+is the extrinsic calibration: the camera's pose in the world frame (docs/formats.md: z up), so that
 ``object2world = camera2world @ object2camera``. :func:`load_camera` validates the file once;
 :func:`format_camera` writes it back as deterministic text (docs/inputs.md documents the format).
 """

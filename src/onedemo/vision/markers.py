@@ -1,6 +1,6 @@
 """The markers file ``markers.yaml``: which ArUco marker sits where on which object.
 
-Each object of the cell (the header nodes of the log, DESIGN.md §3) carries zero or more markers. A marker's
+Each object of the cell (the header nodes of the log, docs/formats.md) carries zero or more markers. A marker's
 ``marker2object`` is its pose in the object's frame (the object frame's origin is the object's centre), so the
 object's pose follows from a detected marker as ``object2camera = marker2camera @ inverse(marker2object)``. A tag
 centred on the top face of a cube of side 0.05 m has ``marker2object = [0, 0, 0.025, 0, 0, 0, 1]``. The marker frame

@@ -4,7 +4,7 @@ The pipeline of ``onedemo record`` (issue 6, the paper's section 4 set-up: a 128
 parts). For each frame, the :class:`~onedemo.vision.detect.MarkerDetector` finds the tags and their poses, and
 :func:`~onedemo.vision.detect.locate` maps them to object poses in the world through the markers' offsets and the
 camera's extrinsics. When the recording is complete, each object's track goes through the outlier filter of
-:mod:`onedemo.vision.tracks`; the surviving poses become the frames of a DESIGN.md §3 log, interleaved with the
+:mod:`onedemo.vision.tracks`; the surviving poses become the frames of a demonstration log, interleaved with the
 button presses and gripper state of an :class:`~onedemo.demo.events.EventScript` (from an events file, or the
 keys pressed live). Objects not seen in a frame are left out of it.
 """

@@ -14,7 +14,7 @@ Each object's sightings form a track, filtered in three passes:
    single-frame spikes and corner jitter without the lag of a causal filter; the recording is filtered once it is
    complete.
 
-A dropped sighting simply leaves the object out of that frame: DESIGN.md §3 says it keeps its last state.
+A dropped sighting simply leaves the object out of that frame: docs/formats.md says it keeps its last state.
 """
 
 from __future__ import annotations

@@ -116,9 +116,7 @@ def learn(log: DemoLog, variants: Sequence[Variant]) -> FrozenMap[str, tuple[Ski
         key = (variant.hysteresis, variant.split)
         if key not in cuts:
             cuts[key] = segments(log, predicates_of(variant), split=variant.split)
-    return FrozenMap(
-        (v.name, tuple(learn_segments(cuts[(v.hysteresis, v.split)], method=v.method))) for v in variants
-    )
+    return FrozenMap((v.name, tuple(learn_segments(cuts[(v.hysteresis, v.split)], method=v.method))) for v in variants)
 
 
 def spurious_flips(log: DemoLog, predicates: PredicateSet, window_s: float = FLIP_WINDOW_S) -> int:

@@ -50,7 +50,9 @@ def _silent(stage: str, total: int) -> Callable[[], None]:
 
 
 @contextmanager
-def worker_pool(jobs: int, start_method: StartMethod = "fork", progress: Progress | None = None) -> Iterator[WorkerPool]:
+def worker_pool(
+    jobs: int, start_method: StartMethod = "fork", progress: Progress | None = None
+) -> Iterator[WorkerPool]:
     """A pool of ``jobs`` worker processes started by ``start_method``, shut down on exit.
 
     Args:

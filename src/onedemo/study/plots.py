@@ -1,0 +1,68 @@
+"""The campaign's plots, drawn from ``report.json`` alone: success per volunteer, and the ablations.
+
+Each chart groups four bars per domain or variant — planned, valid, executed open loop, executed closed loop —
+as percentages of all problems (a measure not taken counts as zero). Figures are made with
+:class:`matplotlib.figure.Figure` on an Agg canvas of their own, so drawing needs no display and importing
+this module selects no global matplotlib backend.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from onedemo.study.report_data import MEASURES, ablation_names
+
+LABELS = {
+    "planning_success": "planned",
+    "plan_valid": "valid",
+    "execution_success": "executed (open loop)",
+    "execution_success_closed_loop": "executed (closed loop)",
+}
+BAR_WIDTH = 0.2
+DPI = 110
+
+
+def plot(report: Mapping[str, Any], folder: Path) -> list[Path]:
+    """Writes ``volunteers.png`` and ``ablations.png`` into ``folder``; returns their paths."""
+    domains = report["domains"]
+    names = ablation_names(report)
+    volunteers = _bar_chart(
+        domains,
+        [f"#{d['volunteer']}\n{d['style']}" for d in domains],
+        f"Success per volunteer ({report['overall']['method']} method)",
+        (9, 4),
+    )
+    ablations = _bar_chart(
+        [report["ablations"][n] for n in names],
+        [n.replace("_", "\n") for n in names],
+        "Ablations on the same problems",
+        (10, 4),
+    )
+    written = [folder / "volunteers.png", folder / "ablations.png"]
+    for figure, path in zip((volunteers, ablations), written, strict=True):
+        figure.savefig(path, dpi=DPI)
+    return written
+
+
+def _bar_chart(
+    rows: Sequence[Mapping[str, Any]], ticks: Sequence[str], title: str, size_in: tuple[float, float]
+) -> Figure:
+    """A figure with the four measures of every row side by side, on its own Agg canvas."""
+    figure = Figure(figsize=size_in)
+    FigureCanvasAgg(figure)
+    ax = figure.add_subplot()
+    for k, measure in enumerate(MEASURES):
+        xs = [i + (k - 1.5) * BAR_WIDTH for i in range(len(rows))]
+        ax.bar(xs, [100 * (row[measure] or 0.0) for row in rows], BAR_WIDTH, label=LABELS[measure])
+    ax.set_xticks(range(len(rows)), list(ticks), fontsize=8)
+    ax.set_ylabel("% of problems")
+    ax.set_ylim(0, 120)
+    ax.set_title(title)
+    ax.legend(loc="upper center", ncol=4, frameon=False, fontsize=8)
+    figure.tight_layout()
+    return figure

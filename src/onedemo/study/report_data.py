@@ -1,0 +1,188 @@
+"""The campaign's report as data: the JSON-able ``report.json`` built from a :class:`CampaignResult`.
+
+Rates are fractions in [0, 1] of all problems posed to a domain (``plan_valid`` and ``execution_success`` as
+fractions of all problems too, not of the solved ones). The headline ("overall") is the paper's method; the
+other variants are the ablations. A failure is explained by the domain (volunteer), the problem (init and
+goal arrangement), and the reason: the missing-skill diagnosis when no plan was found, the reference model's
+objection when the plan is invalid, or the step and fact at which execution failed. Execution is measured
+open loop (the program as written) and closed loop (each skill's frames re-measured before it runs).
+
+Each domain also gets its *ceiling* (:mod:`onedemo.study.ceiling`): the fraction of its problems the
+reference model can solve with the kinds of action its skills provide, the most any planner could find with
+them; and, when that is below one, the *best case* over every choice of N distinct arrangements of the cell.
+The report holds no wall times, so a seed gives the same bytes on every run; the markdown
+(:mod:`onedemo.study.markdown`) and the plots (:mod:`onedemo.study.plots`) are drawn from it alone.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from onedemo.skill.model import Skill
+from onedemo.study.arrangement import Arrangement
+from onedemo.study.ceiling import REFERENCE_VERBS, best_case, ceiling, reachable
+from onedemo.study.reference import KINDS, classify
+from onedemo.study.results import VARIANTS, CampaignResult, Demonstration, Outcome
+
+MEASURES = ("planning_success", "plan_valid", "execution_success", "execution_success_closed_loop")
+HEADLINE = "paper"
+
+
+def rates(outcomes: Sequence[Outcome]) -> dict[str, Any]:
+    """Counts and rates of a set of outcomes."""
+    n = len(outcomes)
+    return {
+        "problems": n,
+        "planning_success": sum(o.planned for o in outcomes) / n if n else 0.0,
+        "plan_valid": sum(o.valid for o in outcomes) / n if n else 0.0,
+        "execution_success": sum(o.executed for o in outcomes) / n if n else 0.0,
+        "execution_success_closed_loop": _closed_loop_rate(outcomes),
+    }
+
+
+def _closed_loop_rate(outcomes: Sequence[Outcome]) -> float | None:
+    """The closed-loop execution rate, ``None`` when closed loop was not measured."""
+    if any(o.executed_closed_loop is None for o in outcomes):
+        return None
+    return sum(bool(o.executed_closed_loop) for o in outcomes) / len(outcomes) if outcomes else 0.0
+
+
+def ablation_names(report: Mapping[str, Any]) -> list[str]:
+    """The report's variants in the campaign's order (JSON sorts them by name)."""
+    order = [v.name for v in VARIANTS]
+    return sorted(report["ablations"], key=lambda n: (order.index(n) if n in order else len(order), n))
+
+
+def mmss(seconds: float) -> str:
+    """``m:ss``."""
+    total = round(seconds)
+    return f"{total // 60}:{total % 60:02d}"
+
+
+def build_report(result: CampaignResult) -> dict[str, Any]:
+    """The report as JSON."""
+    by_variant: dict[str, list[Outcome]] = {}
+    for outcome in result.outcomes:
+        by_variant.setdefault(outcome.variant, []).append(outcome)
+    headline = HEADLINE if HEADLINE in by_variant else result.variants[0].name
+    main = by_variant[headline]
+    arrangements = [v.left for v in result.volunteers]
+    taught = {
+        d.volunteer.index: _reference_actions(result.skills[(headline, d.volunteer.index)])
+        for d in result.demonstrations
+    }
+    tops = {index: ceiling(arrangements, verbs) for index, verbs in taught.items()}
+    bests = _best_cases(arrangements, taught, tops)
+    problems_per_domain = len(arrangements) ** 2 - len(arrangements)
+    domains = []
+    for demo in result.demonstrations:
+        index = demo.volunteer.index
+        mine = [o for o in main if o.volunteer == index]
+        skills = result.skills[(headline, index)]
+        domains.append(_domain(demo, mine, skills, taught[index], tops[index], bests[index] / problems_per_domain))
+    failures = [
+        {
+            **o.to_json(),
+            "stage": _stage(o),
+            "reference": _reference_verdict(o, taught[o.volunteer], arrangements) if not o.planned else "",
+        }
+        for o in main
+        if not o.executed
+    ]
+    return {
+        "format": "onedemo-study",
+        "version": 1,
+        "overall": {
+            "method": headline,
+            "planner": f"{result.planner} ({'optimal' if result.optimal else 'satisficing'})",
+            **rates(main),
+            "ceiling": sum(d["ceiling"] * d["problems"] for d in domains) / len(main) if main else 0.0,
+            "best_case": sum(bests[d.volunteer.index] for d in result.demonstrations) / len(main) if main else 0.0,
+        },
+        "domains": domains,
+        "ablations": {v.name: {"words": v.words, **rates(by_variant.get(v.name, []))} for v in result.variants},
+        "hysteresis": {"spurious_flips": dict(result.flips), "window_s": 0.5},
+        "non_atomic": _non_atomic(by_variant),
+        "arrangements": [{"index": v.index, "arrangement": v.left.describe()} for v in result.volunteers],
+        "failures": failures,
+        "work": dict(result.counts),
+    }
+
+
+def _reference_actions(skills: Sequence[Skill]) -> list[str]:
+    """The kinds of reference action a domain's skills provide, sorted."""
+    return sorted({verb for s in skills for verb, _ in classify(s).actions})
+
+
+def _best_cases(
+    arrangements: Sequence[Arrangement], taught: Mapping[int, list[str]], tops: Mapping[int, float]
+) -> dict[int, int]:
+    """Volunteer → the most problems their domain could plan on any N distinct arrangements of the cell.
+
+    A domain at its ceiling plans all N² − N; otherwise one 0–1 program per set of reference actions decides.
+    """
+    n = len(arrangements)
+    cubes = sorted(c for _, stack in arrangements[0].stacks for c in stack)
+    spots = [s for s, _ in arrangements[0].stacks]
+    below = {tuple(verbs) for index, verbs in taught.items() if tops[index] < 1.0}
+    bounds = {verbs: best_case(n, list(verbs), cubes, spots) for verbs in sorted(below)}
+    return {index: n * n - n if tops[index] == 1.0 else bounds[tuple(verbs)] for index, verbs in taught.items()}
+
+
+def _domain(
+    demo: Demonstration, mine: Sequence[Outcome], skills: Sequence[Skill], verbs: list[str], top: float, best: float
+) -> dict[str, Any]:
+    """One row of the Table 4 analogue: a volunteer's domain under the headline method."""
+    kinds = Counter(classify(s).kind for s in skills)
+    return {
+        "volunteer": demo.volunteer.index,
+        "style": demo.volunteer.style,
+        "skills": len(skills),
+        "kinds": {k: kinds.get(k, 0) for k in KINDS},
+        "demonstration_time_s": round(demo.duration_s, 1),
+        "demonstration_time": mmss(demo.duration_s),
+        **{k: v for k, v in rates(mine).items() if k != "problems"},
+        "problems": len(mine),
+        "missing": sorted({m for o in mine for m in o.missing}),
+        "reference_actions": verbs,
+        "ceiling": top,
+        "best_case": best,
+    }
+
+
+def _reference_verdict(outcome: Outcome, verbs: Sequence[str], arrangements: Sequence[Arrangement]) -> str:
+    """What the reference model says of a problem the domain found no plan for."""
+    init, goal = arrangements[outcome.init - 1], arrangements[outcome.goal - 1]
+    have = frozenset(verbs)
+    if goal in reachable(init, have):
+        return "the reference model reaches this goal with the same kinds of action: the learned domain should too"
+    missing = sorted(set(REFERENCE_VERBS) - have)
+    needed = [m for m in missing if goal in reachable(init, have | {m})]
+    if needed:
+        return f"the reference model agrees: without {' or '.join(needed)} no sequence of actions reaches this goal"
+    return f"the reference model agrees: without {', '.join(missing)} no sequence of actions reaches this goal"
+
+
+def _stage(outcome: Outcome) -> str:
+    if not outcome.planned:
+        return "no plan"
+    if not outcome.valid:
+        return "invalid plan"
+    return "execution"
+
+
+def _non_atomic(by_variant: dict[str, list[Outcome]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for name in ("paper", "split"):
+        outcomes = [o for o in by_variant.get(name, []) if o.planned]
+        with_moves = [o for o in outcomes if o.move_steps]
+        out[name] = {
+            "plans": len(outcomes),
+            "plans_with_non_atomic_steps": len(with_moves),
+            "executed": sum(o.executed for o in with_moves),
+            "execution_success": sum(o.executed for o in with_moves) / len(with_moves) if with_moves else None,
+            "executed_closed_loop": sum(bool(o.executed_closed_loop) for o in with_moves),
+        }
+    return out
