@@ -5,14 +5,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import cv2
-
+from onedemo.app.calibrate import calibrate_camera, write_board_image
 from onedemo.errors import VisionError
 from onedemo.geometry import check_pose
-from onedemo.vision.calibrate import BOARD_FACE_UP, BoardSpec, calibrate_intrinsics, table_extrinsics
-from onedemo.vision.camera import Camera, load_camera, write_camera
+from onedemo.vision.calibrate import BoardSpec
 from onedemo.vision.markers import DICTIONARIES
-from onedemo.vision.source import check_size, image_files, read_image
 
 
 def _board_size(text: str) -> tuple[int, int]:
@@ -44,41 +41,29 @@ def run(args: argparse.Namespace) -> int:
     """Calibrates and writes camera.yaml."""
     spec = BoardSpec(args.board[0], args.board[1], args.square, args.marker, args.dictionary)
     if args.print_board:
-        cv2.imwrite(str(args.print_board), spec.image())
-    if args.images is not None:
-        views = [(str(p), read_image(p)) for p in image_files(args.images)]
-        result = calibrate_intrinsics(views, spec)
-        camera = result.camera
-        print(f"intrinsics from {len(result.used)} of {len(views)} images: RMS {result.rms_px:.3f} px")
+        write_board_image(args.print_board, spec)
+    board2world = None
+    if args.board_pose is not None:
+        checked = check_pose(list(args.board_pose))
+        if isinstance(checked, str):
+            raise VisionError("--board-pose", 0, checked)
+        board2world = checked
+    outcome = calibrate_camera(spec, args.out, args.images, args.camera, args.table, board2world, args.table_z)
+    if outcome.intrinsics is not None:
+        result, camera = outcome.intrinsics, outcome.intrinsics.camera
+        views = len(result.used) + len(result.skipped)
+        print(f"intrinsics from {len(result.used)} of {views} images: RMS {result.rms_px:.3f} px")
         print(
             f"  fx {camera.matrix[0][0]:.1f}  fy {camera.matrix[1][1]:.1f}  cx {camera.matrix[0][2]:.1f}  "
             f"cy {camera.matrix[1][2]:.1f}"
         )
         for name in result.skipped:
             print(f"  skipped {name}: board not found")
-    else:
-        camera = load_camera(args.camera)
-    if args.table is not None:
-        camera = _with_extrinsics(camera, args, spec)
-    elif args.images is None:
-        raise VisionError(
-            str(args.camera), 0, "expected --table IMAGE to calibrate the extrinsics, found nothing to do"
+    if outcome.extrinsics_rms_px is not None and outcome.camera.camera2world is not None:
+        x, y, z = outcome.camera.camera2world.position
+        print(
+            f"extrinsics from {args.table}: RMS {outcome.extrinsics_rms_px:.3f} px, "
+            f"camera at ({x:.3f}, {y:.3f}, {z:.3f}) m in the world"
         )
-    write_camera(args.out, camera)
     print(f"wrote {args.out}")
     return 0
-
-
-def _with_extrinsics(camera: Camera, args: argparse.Namespace, spec: BoardSpec) -> Camera:
-    board2world = BOARD_FACE_UP.translated(0.0, 0.0, args.table_z)
-    if args.board_pose is not None:
-        checked = check_pose(list(args.board_pose))
-        if isinstance(checked, str):
-            raise VisionError("--board-pose", 0, checked)
-        board2world = checked
-    image = read_image(args.table)
-    check_size(image, (camera.width, camera.height), str(args.table))
-    camera2world, rms = table_extrinsics(camera, image, spec, board2world, str(args.table))
-    x, y, z = camera2world.position
-    print(f"extrinsics from {args.table}: RMS {rms:.3f} px, camera at ({x:.3f}, {y:.3f}, {z:.3f}) m in the world")
-    return Camera(camera.width, camera.height, camera.matrix, camera.distortion, camera2world, camera.rms_px)

@@ -5,10 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from onedemo.demo.log import read_log
-from onedemo.demo.segment import network_at
-from onedemo.errors import InputError
-from onedemo.view.network import draw_network
+from onedemo.app.look import draw_network_at
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -20,9 +17,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Draws the network."""
-    if args.out.suffix.lower() not in (".png", ".svg"):
-        raise InputError(str(args.out), 0, f"expected a .png or .svg output file, found {args.out.suffix or 'none'}")
-    network = network_at(read_log(args.log), args.at)
-    draw_network(network, args.out, title=f"{args.log.name} at t = {network.t_s:.2f} s")
+    network = draw_network_at(args.log, args.at, args.out)
     print(f"wrote {args.out} ({len(network.nodes)} nodes, {len(network.facts)} triplets at t = {network.t_s:.2f} s)")
     return 0
