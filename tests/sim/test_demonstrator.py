@@ -13,6 +13,7 @@ from onedemo.scene.codec import Event
 from onedemo.scene.model import Observation
 from onedemo.sim.cell import Cell
 from onedemo.sim.demonstrator import NO_VARIATION, VirtualTeacher, demonstrate_paper_skills
+from onedemo.skill.conditions import PAPER
 from onedemo.skill.extract import extract
 from onedemo.skill.model import Literal, Skill
 
@@ -85,10 +86,16 @@ def test_non_atomic_demonstration_is_one_pick_and_place_skill(tmp_path: Path) ->
     teacher.idle(0.3)
     log = read_log(teacher.write(tmp_path / "pp.jsonl"))
     (segment,) = segments(log)
-    skill = extract(segment)
+    skill = extract(segment, method=PAPER)
     effects = {lit.pddl() for lit in skill.effects}
     assert any(e.startswith("(is_occupying_spot") for e in effects)
     assert any(e.startswith("(not (is_occupying_spot") for e in effects)
     assert not any("is_holding" in e for e in effects)
     assert skill.frame.branch == "world"  # held at neither end: Fig. 5 finds no frame, as the paper says
+    assert "(is_gripper_empty ?gripper)" not in {lit.pddl() for lit in skill.preconditions}
+    default = extract(segment)
+    assert {lit.pddl() for lit in default.effects} == effects
+    assert "(is_gripper_empty ?gripper)" in {lit.pddl() for lit in default.preconditions}
+    assert [(f.branch, f.node) for f in default.frames] == [("grasped", "red"), ("released", "spot_3")]
+    assert default.method == "default" and len(default.warnings) == 2
     assert isinstance(log.records[0], Observation)

@@ -10,13 +10,14 @@ from onedemo.geometry import Pose
 from onedemo.scene.cells import paper_cell
 from onedemo.scene.model import Node, Observation
 from onedemo.scene.network import SemanticNetwork, Triplet
+from onedemo.skill.conditions import DEFAULT, PAPER, Method
 from onedemo.skill.diff import pi_sets
 from onedemo.skill.extract import extract
 from onedemo.skill.frames import select_frame
 from onedemo.skill.model import Skill
 
 
-def learn(tmp_path: Path, script: str) -> list[Skill]:
+def learn(tmp_path: Path, script: str, method: Method = DEFAULT) -> list[Skill]:
     header, poses = paper_cell()
     teacher = KinematicTeacher(header, poses)
     for step in script.split(";"):
@@ -24,7 +25,7 @@ def learn(tmp_path: Path, script: str) -> list[Skill]:
         getattr(teacher, verb)(*args)
     path = tmp_path / "demo.jsonl"
     write_log(path, header, teacher.records)
-    return [extract(s) for s in segments(read_log(path))]
+    return [extract(s, method=method) for s in segments(read_log(path))]
 
 
 def test_a_pick_is_relative_to_the_grasped_object_at_the_start(tmp_path: Path) -> None:
@@ -54,8 +55,8 @@ def test_a_release_on_a_cube_is_relative_to_that_cube(tmp_path: Path) -> None:
     assert stack.name == "stack_cube_on_cube"
 
 
-def test_a_whole_pick_and_place_in_one_segment_gets_the_world_frame(tmp_path: Path) -> None:
-    (move,) = learn(tmp_path, "pick_and_place red spot_3")
+def test_under_the_paper_rules_a_whole_pick_and_place_in_one_segment_gets_the_world_frame(tmp_path: Path) -> None:
+    (move,) = learn(tmp_path, "pick_and_place red spot_3", PAPER)
     assert move.frame.branch == "world"
     assert move.frame.node is None
     assert move.name == "move_cube_from_spot_to_spot"
@@ -151,3 +152,26 @@ def test_an_object_first_seen_during_a_segment_is_not_an_effect(tmp_path: Path) 
     (pick,) = [extract(s) for s in segments(read_log(path))]
     assert {p.node for p in pick.parameters} == {"gripper", "red", "spot_2"}
     assert not any(lit.label.startswith("is_a") for lit in pick.effects)
+
+
+def test_by_default_a_whole_pick_and_place_moves_relative_to_the_cube_then_to_the_target(tmp_path: Path) -> None:
+    (move,) = learn(tmp_path, "pick_and_place red green")
+    grasp, release = move.frames
+    assert (grasp.branch, grasp.node, grasp.instant) == ("grasped", "red", "k")
+    assert (release.branch, release.node, release.instant) == ("released", "green", "k+lambda")
+    assert move.frame == release
+    assert [w.part for w in move.waypoints] == sorted(w.part for w in move.waypoints)
+    closing = next(w for w in move.waypoints if w.closed)
+    assert move.frame_of(closing) == grasp and closing.gripper2frame.position == pytest.approx((0, 0, 0), abs=1e-6)
+    (split_grasp, split_release) = [s.frame for s in learn_split(tmp_path, "pick_and_place red green")]
+    assert (split_grasp.node, split_release.node) == (grasp.node, release.node)
+
+
+def learn_split(tmp_path: Path, script: str) -> list[Skill]:
+    header, poses = paper_cell()
+    teacher = KinematicTeacher(header, poses)
+    verb, *args = script.split()
+    getattr(teacher, verb)(*args)
+    path = tmp_path / "split.jsonl"
+    write_log(path, header, teacher.records)
+    return [extract(s) for s in segments(read_log(path), split=True)]

@@ -22,7 +22,7 @@ from onedemo.library import DOMAIN_FILE, SKILLS_DIR, Library, load_library, save
 from onedemo.names import code_identifier
 from onedemo.planning.pddl import format_domain
 from onedemo.scene.predicates import PredicateSet, default_predicates
-from onedemo.skill.conditions import PAPER, Method
+from onedemo.skill.conditions import DEFAULT, Method
 from onedemo.skill.extract import extract
 from onedemo.skill.model import Skill
 
@@ -44,7 +44,7 @@ def learn_segments(
     demonstrated: Iterable[Segment],
     taken: Iterable[str] = (),
     names: Sequence[str | None] = (),
-    method: Method = PAPER,
+    method: Method = DEFAULT,
 ) -> list[Skill]:
     """One skill per segment, in order.
 

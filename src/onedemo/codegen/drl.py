@@ -3,7 +3,9 @@
 A skill becomes ``def <skill>(<one pose per parameter>):``. When the frame is a node, the function first
 makes that node's pose a user coordinate system (``user = set_user_cart_coord(<node>, ref=DR_WORLD)``);
 then each waypoint becomes ``movel(posx(x, y, z, a, b, c), ref=user)`` with the waypoint in the frame, in
-millimetres and ZYZ degrees (``ref=DR_WORLD`` for a world-frame skill). Where σ changes between waypoints
+millimetres and ZYZ degrees (``ref=DR_WORLD`` for a world-frame skill). A skill stored piecewise (the default
+method's non-atomic demonstrations) makes one coordinate system per part, ``user_1``, ``user_2``…, and each
+waypoint moves relative to the frame of its part. Where σ changes between waypoints
 the gripper helper ``gripper_close()`` or ``gripper_open()`` follows the move. The helpers are defined once
 on top of a file through ``set_digital_output`` on configurable channels. The text is valid Python syntax
 (DRL is Python-based) and uses only literals, names and calls, so onedemo's own restricted interpreter can
@@ -54,19 +56,22 @@ def drl_function(skill: Skill) -> str:
     lines = [f"def {skill.name}({args}):"]
     lines += [f"    # pre: {lit.pddl()}" for lit in skill.preconditions]
     lines += [f"    # effect: {lit.pddl()}" for lit in skill.effects]
-    lines.append(f"    # frame: {skill.frame.branch} ({skill.frame.var or 'world'} at {skill.frame.instant})")
-    if skill.frame.var is not None:
-        lines.append(f"    user = set_user_cart_coord({skill.frame.var}, ref=DR_WORLD)")
-        ref = "user"
-    else:
-        ref = "DR_WORLD"
+    refs = []
+    for i, frame in enumerate(skill.frames, start=1):
+        user = "user" if len(skill.frames) == 1 else f"user_{i}"
+        part = "" if len(skill.frames) == 1 else f" part {i}:"
+        lines.append(f"    # frame:{part} {frame.branch} ({frame.var or 'world'} at {frame.instant})")
+        if frame.var is not None:
+            lines.append(f"    {user} = set_user_cart_coord({frame.var}, ref=DR_WORLD)")
+        refs.append(user if frame.var is not None else "DR_WORLD")
     closed = skill.closed_at_start
     previous = ""
     for waypoint in skill.waypoints:
         values = ", ".join(format_number(v) for v in posx_from_pose(waypoint.gripper2frame))
-        if values != previous:  # a gripper waypoint where the robot already stands needs no move
+        ref = refs[waypoint.part]
+        if values + ref != previous:  # a gripper waypoint where the robot already stands needs no move
             lines.append(f"    movel(posx({values}), ref={ref})")
-        previous = values
+        previous = values + ref
         if waypoint.closed and not closed:
             lines.append("    gripper_close()")
         elif closed and not waypoint.closed:

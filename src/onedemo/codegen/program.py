@@ -103,23 +103,33 @@ def _transit(skill: Skill, binding: Mapping[str, str], poses: Mapping[str, Pose]
     if not grippers or grippers[0] not in poses or not skill.waypoints:
         return ()
     here = poses[grippers[0]]
-    frame2world = poses[binding[skill.frame.var]] if skill.frame.var is not None else Pose.identity()
-    there = frame2world @ skill.waypoints[0].gripper2frame
+    first = skill.waypoints[0]
+    there = _frame2world(skill.frame_of(first).var, binding, poses) @ first.gripper2frame
     up = Pose((here.position[0], here.position[1], max(z, here.position[2])), here.quaternion)
     across = Pose((there.position[0], there.position[1], max(z, there.position[2])), there.quaternion)
     return tuple(p for p in (up, across) if p.distance_to(here) > 1e-4 or p.angle_to(here) > 1e-4)
 
 
 def predict(skill: Skill, binding: Mapping[str, str], poses: Mapping[str, Pose]) -> dict[str, Pose]:
-    """The poses after the skill runs with ``binding`` (variable → original object name)."""
-    frame2world = poses[binding[skill.frame.var]] if skill.frame.var is not None else Pose.identity()
+    """The poses after the skill runs with ``binding`` (variable → original object name).
+
+    The moved objects end where the record puts them relative to the frame of the motion's last part, the
+    gripper at the last waypoint in the frame of its part; every frame is bound to its object's pose at the
+    start of the step.
+    """
+    frame2world = _frame2world(skill.frame.var, binding, poses)
     out = dict(poses)
     for moved in skill.moved:
         out[binding[moved.var]] = frame2world @ moved.object2frame
     grippers = [p.var for p in skill.parameters if p.cls == GRIPPER]
     if grippers and skill.waypoints:
-        out[binding[grippers[0]]] = frame2world @ skill.waypoints[-1].gripper2frame
+        last = skill.waypoints[-1]
+        out[binding[grippers[0]]] = _frame2world(skill.frame_of(last).var, binding, poses) @ last.gripper2frame
     return out
+
+
+def _frame2world(var: str | None, binding: Mapping[str, str], poses: Mapping[str, Pose]) -> Pose:
+    return poses[binding[var]] if var is not None else Pose.identity()
 
 
 def step_comment(index: int, step: Step) -> str:

@@ -68,14 +68,17 @@ def urscript_function(skill: Skill) -> list[str]:
     lines = [f"def {ur_identifier(skill.name)}({args}):"]
     lines += [f"{INDENT}# pre: {lit.pddl()}" for lit in skill.preconditions]
     lines += [f"{INDENT}# effect: {lit.pddl()}" for lit in skill.effects]
-    lines.append(f"{INDENT}# frame: {skill.frame.branch} ({skill.frame.var or 'world'} at {skill.frame.instant})")
-    frame = ur_identifier(skill.frame.var) if skill.frame.var is not None else None
+    for i, part in enumerate(skill.frames, start=1):
+        label = "" if len(skill.frames) == 1 else f" part {i}:"
+        lines.append(f"{INDENT}# frame:{label} {part.branch} ({part.var or 'world'} at {part.instant})")
+    frames = [ur_identifier(f.var) if f.var is not None else None for f in skill.frames]
     closed = skill.closed_at_start
     previous = ""
     for waypoint in skill.waypoints:
-        target = ur_pose(waypoint.gripper2frame)
+        frame = frames[waypoint.part]
+        target = f"pose_trans({frame}, {ur_pose(waypoint.gripper2frame)})" if frame else ur_pose(waypoint.gripper2frame)
         if target != previous:  # a gripper waypoint where the robot already stands needs no move
-            lines.append(f"{INDENT}movel(pose_trans({frame}, {target}))" if frame else f"{INDENT}movel({target})")
+            lines.append(f"{INDENT}movel({target})")
         previous = target
         if waypoint.closed and not closed:
             lines.append(f"{INDENT}gripper_close()")

@@ -65,6 +65,8 @@ class Segment:
         waypoints: D_s in time order.
         closed_at_start: σ before the first waypoint.
         line: Line of the start event in the log.
+        pieces: A non-atomic segment (one that grasps and releases) cut at its gripper events
+            (:func:`split_at_gripper`); empty for an atomic one.
     """
 
     index: int
@@ -78,6 +80,7 @@ class Segment:
     waypoints: tuple[Waypoint, ...]
     closed_at_start: bool
     line: int
+    pieces: tuple[Segment, ...] = ()
 
 
 def run_network(log: DemoLog, predicates: PredicateSet | None = None) -> Iterator[tuple[int, SemanticNetwork]]:
@@ -114,10 +117,21 @@ def segments(log: DemoLog, predicates: PredicateSet | None = None, split: bool =
         The segments in time order, numbered from 0.
     """
     after_frame = dict(run_network(log, predicates))
+    timeline = [(log.records[i].t_s, network) for i, network in after_frame.items()]
     if split:
-        timeline = [(log.records[i].t_s, network) for i, network in after_frame.items()]
-        pieces = [p for seg in segments(log, predicates) for p in split_at_gripper(seg, timeline)]
+        pieces = [p for seg in _whole_segments(log, predicates, after_frame) for p in split_at_gripper(seg, timeline)]
         return [replace(p, index=i) for i, p in enumerate(pieces)]
+    out = []
+    for segment in _whole_segments(log, predicates, after_frame):
+        parts = split_at_gripper(segment, timeline)
+        out.append(replace(segment, pieces=tuple(parts)) if len(parts) > 1 else segment)
+    return out
+
+
+def _whole_segments(
+    log: DemoLog, predicates: PredicateSet | None, after_frame: dict[int, SemanticNetwork]
+) -> list[Segment]:
+    """The start/stop segments of the log, whole."""
     out: list[Segment] = []
     current: SemanticNetwork | None = None
     start: tuple[float, int, SemanticNetwork | None, bool] | None = None

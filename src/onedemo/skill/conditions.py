@@ -10,6 +10,13 @@ over-specifying the skill.
 code: effects from Π+ only (Alexandrova et al.), preconditions from Π− only (Liang et al.), preconditions
 from all of Π_k (Diehl et al.), and frame = the nearest object within 0.4 m of the gripper, else the world
 (the PR2 PbD rule), against the decision tree.
+
+The default method (:data:`DEFAULT`) keeps these rules and adds one: the gripper, the agent of every skill, is
+always a node of interest. A whole pick-and-place leaves the gripper empty at both ends, so under the paper's
+rules the gripper is in no changed triplet and ``is_gripper_empty`` (in Π=) never becomes a precondition; the
+planner then uses the skill while the gripper holds another cube. With the agent a node of interest,
+ε_NoI(Π=) keeps ``is_gripper_empty(g)``. A skill that grasps or releases has the gripper in Π± already, so
+atomic demonstrations give the same conditions under both methods.
 """
 
 from __future__ import annotations
@@ -39,11 +46,24 @@ class Conditions:
 
 @dataclass(frozen=True)
 class Method:
-    """How a skill is extracted: the paper's choices by default, the alternatives of Table 2 for ablations."""
+    """How a skill is extracted: the paper's rules, onedemo's default that extends them, or a Table 2 ablation.
 
+    Attributes:
+        name: ``paper`` or ``default``, recorded in every skill the method learns.
+        effects: Effects from Π+ and Π−, or from Π+ only.
+        preconditions: Π− ∪ ε_NoI(Π=), Π− only, or all of Π_k.
+        frame: The Fig. 5 decision tree, or the nearest node (PR2 PbD).
+        agent: The gripper is always a node of interest (the agent takes part in every skill).
+        piecewise: A segment that grasps and releases keeps one skill whose motion is stored per part, each
+            part in the frame Fig. 5 picks for it.
+    """
+
+    name: Literal["paper", "default"] = "paper"
     effects: Literal["plus_minus", "plus_only"] = "plus_minus"
     preconditions: Literal["noi", "minus_only", "all"] = "noi"
     frame: Literal["tree", "nearest"] = "tree"
+    agent: bool = False
+    piecewise: bool = False
 
     @property
     def label(self) -> str:
@@ -52,6 +72,13 @@ class Method:
 
 
 PAPER = Method()
+"""The paper's rules exactly (section 2)."""
+
+DEFAULT = Method(name="default", agent=True, piecewise=True)
+"""onedemo's default: the paper's rules, the gripper always a node of interest, non-atomic motion piecewise."""
+
+METHODS = {"default": DEFAULT, "paper": PAPER}
+"""The methods a user can choose, by name."""
 
 
 def nodes_of_interest(pi: PiSets) -> frozenset[str]:
@@ -59,14 +86,17 @@ def nodes_of_interest(pi: PiSets) -> frozenset[str]:
     return frozenset(node for triplet in pi.changed for node in triplet.nodes)
 
 
-def conditions(pi: PiSets, method: Method = PAPER) -> Conditions:
+def conditions(pi: PiSets, method: Method = PAPER, agent: str | None = None) -> Conditions:
     """The grounded preconditions and effects of a skill from its Π sets.
 
     Args:
         pi: The Π sets.
-        method: The paper's rule by default; an alternative of Table 2 for ablations.
+        method: The paper's rule by default; the default method or an alternative of Table 2.
+        agent: The gripper's node, a node of interest whenever ``method.agent``.
     """
     noi = nodes_of_interest(pi)
+    if method.agent and agent is not None:
+        noi = noi | {agent}
     if method.preconditions == "noi":
         invariant = frozenset(t for t in pi.same if set(t.nodes) <= noi)
     elif method.preconditions == "all":

@@ -10,52 +10,59 @@ result carries its provenance.
 
 from __future__ import annotations
 
-from collections.abc import Collection
+from collections.abc import Collection, Mapping, Sequence
 from pathlib import Path
 
 from onedemo.demo.segment import Segment
 from onedemo.names import CODE_RESERVED
 from onedemo.scene.model import OBJECT
 from onedemo.scene.network import Triplet
-from onedemo.skill.conditions import PAPER, Method, conditions
+from onedemo.skill.conditions import DEFAULT, PAPER, Method, conditions
 from onedemo.skill.diff import pi_sets
 from onedemo.skill.frames import held_object, nearest_frame, select_frame
 from onedemo.skill.lift import lift
-from onedemo.skill.model import FramedWaypoint, MovedObject, Provenance, Skill
+from onedemo.skill.model import FrameChoice, FramedWaypoint, Literal, MovedObject, Provenance, Skill
 from onedemo.skill.naming import skill_name, unique_name
 
 MOVED_M = 0.01
 """An object of interest whose centre moved more than this between k and k+λ counts as moved."""
 
 
-def extract(segment: Segment, taken: Collection[str] = (), name: str | None = None, method: Method = PAPER) -> Skill:
+def extract(segment: Segment, taken: Collection[str] = (), name: str | None = None, method: Method = DEFAULT) -> Skill:
     """Learns the skill demonstrated in ``segment``.
 
     Args:
         segment: The segment.
         taken: Skill names already in use (the new name avoids them).
         name: A name chosen by the user instead of the derived one.
-        method: The paper's extraction rules, or an alternative of its Table 2 (ablations).
+        method: The extraction rules: onedemo's default, the paper's, or an alternative of its Table 2 (ablations).
 
     Returns:
         The skill.
     """
     before, after = segment.before, segment.after
     pi = pi_sets(*observed_facts(segment))
-    cond = conditions(pi, method)
     nodes = {node.name: node for node in segment.header.nodes}
+    cond = conditions(pi, method, segment.header.gripper.name)
     focus = held_object(pi.plus) or held_object(pi.minus) or held_object(pi.same)
     lifted = lift(cond, nodes, focus)
-    if method.frame == "tree":
-        frame = select_frame(pi, before, after, lifted.var_of)
+    pieces = segment.pieces if method.piecewise and method.frame == "tree" else ()
+    if pieces:
+        parts = tuple(select_frame(pi_sets(*observed_facts(p)), p.before, p.after, lifted.var_of) for p in pieces)
+        part_of = {id(w): i for i, piece in enumerate(pieces) for w in piece.waypoints}
+        frame = parts[-1]
+    elif method.frame == "tree":
+        parts, part_of, frame = (), {}, select_frame(pi, before, after, lifted.var_of)
     else:
         start = segment.waypoints[0].gripper2world if segment.waypoints else None
-        frame = nearest_frame(before, lifted.var_of, start)
+        parts, part_of, frame = (), {}, nearest_frame(before, lifted.var_of, start)
+    frames = parts or (frame,)
+    waypoints = []
+    for w in segment.waypoints:
+        part = part_of.get(id(w), 0)
+        world2frame = frames[part].frame2world.inverse()
+        waypoints.append(FramedWaypoint(w.t_s, w.closed, world2frame @ w.gripper2world, w.gripper2world, w.cause, part))
     world2frame = frame.frame2world.inverse()
-    waypoints = tuple(
-        FramedWaypoint(w.t_s, w.closed, world2frame @ w.gripper2world, w.gripper2world, w.cause)
-        for w in segment.waypoints
-    )
     moved = tuple(
         MovedObject(lifted.var_of[n], world2frame @ after.poses[n])
         for n in sorted(cond.noi)
@@ -65,6 +72,7 @@ def extract(segment: Segment, taken: Collection[str] = (), name: str | None = No
         and (before.poses[n].distance_to(after.poses[n]) > MOVED_M or n == focus)
     )
     chosen = unique_name(name or skill_name(lifted.parameters, lifted.effects), {*taken, *CODE_RESERVED})
+    paper_noi = conditions(pi, PAPER).noi if method.agent else cond.noi
     return Skill(
         name=chosen,
         parameters=lifted.parameters,
@@ -72,12 +80,35 @@ def extract(segment: Segment, taken: Collection[str] = (), name: str | None = No
         effects=lifted.effects,
         inequalities=lifted.inequalities,
         frame=frame,
-        waypoints=waypoints,
+        waypoints=tuple(waypoints),
         moved=moved,
         closed_at_start=segment.closed_at_start,
         provenance=(_provenance(segment),),
         classes=tuple(sorted({node.cls for node in segment.header.nodes})),
+        parts=parts,
+        method=method.name,
+        warnings=decisions(frames, sorted(cond.noi - paper_noi), lifted.preconditions, lifted.var_of),
     )
+
+
+def decisions(
+    frames: Sequence[FrameChoice], added: Sequence[str], preconditions: Sequence[Literal], var_of: Mapping[str, str]
+) -> tuple[str, ...]:
+    """What the method had to decide, in the teacher's words: a world frame, a piecewise frame, an added node."""
+    out = []
+    if len(frames) > 1:
+        where = " and then ".join(repr(f.node) if f.node else "the world" for f in frames)
+        out.append(
+            f"this demonstration grasps and releases: it stays one skill whose motion follows {where} in turn "
+            "(learn with --split for one skill per part)"
+        )
+    if any(f.var is None for f in frames):
+        out.append("part of the motion is stored in the world frame: it replays exactly where it was taught")
+    for node in added:
+        needs = [lit.pddl() for lit in preconditions if var_of[node] in lit.args]
+        why = f", so the skill needs {' and '.join(needs)}" if needs else ""
+        out.append(f"{node!r} takes part without changing a relation: it is a node of interest{why}")
+    return tuple(out)
 
 
 def observed_facts(segment: Segment) -> tuple[frozenset[Triplet], frozenset[Triplet]]:

@@ -47,7 +47,7 @@ def select_frame(pi: PiSets, before: SemanticNetwork, after: SemanticNetwork, va
     if released is not None:
         return _near(pi, after, released, var_of, "released", f"the gripper released {released!r}")
     grasped = held_object(pi.plus)
-    if grasped is not None:
+    if grasped is not None and grasped in var_of:
         fact = next(t for t in sorted(pi.plus) if t.label == HOLDING)
         return FrameChoice(
             "grasped",

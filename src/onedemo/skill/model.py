@@ -71,13 +71,17 @@ class FrameChoice:
 
 @dataclass(frozen=True)
 class FramedWaypoint:
-    """(σ_i, gripper2frame_i): a waypoint expressed in the skill's reference frame."""
+    """(σ_i, gripper2frame_i): a waypoint expressed in the reference frame of its part of the motion.
+
+    ``part`` indexes :attr:`Skill.parts`: 0 for a skill stored in one frame.
+    """
 
     t_s: float
     closed: bool
     gripper2frame: Pose
     gripper2world: Pose
     cause: str
+    part: int = 0
 
 
 @dataclass(frozen=True)
@@ -117,10 +121,22 @@ class Skill:
     closed_at_start: bool
     provenance: tuple[Provenance, ...]
     classes: tuple[str, ...] = field(default=())
+    parts: tuple[FrameChoice, ...] = field(default=())
+    method: str = "paper"
+    warnings: tuple[str, ...] = field(default=())
 
     def parameter(self, var: str) -> Parameter:
         """The parameter with variable ``var``."""
         return next(p for p in self.parameters if p.var == var)
+
+    @property
+    def frames(self) -> tuple[FrameChoice, ...]:
+        """The frame of each part of the motion: :attr:`parts` when piecewise, else the one :attr:`frame`."""
+        return self.parts or (self.frame,)
+
+    def frame_of(self, waypoint: FramedWaypoint) -> FrameChoice:
+        """The reference frame a waypoint is expressed in."""
+        return self.frames[waypoint.part]
 
     def to_json(self) -> dict[str, Any]:
         """The record as JSON (sorted where order carries no meaning)."""
@@ -132,16 +148,8 @@ class Skill:
             "preconditions": [_literal_json(lit) for lit in self.preconditions],
             "effects": [_literal_json(lit) for lit in self.effects],
             "inequalities": [list(pair) for pair in self.inequalities],
-            "frame": {
-                "branch": self.frame.branch,
-                "var": self.frame.var,
-                "node": self.frame.node,
-                "instant": self.frame.instant,
-                "t": self.frame.t_s,
-                "reason": self.frame.reason,
-                "facts": list(self.frame.facts),
-                "frame2world": self.frame.frame2world.to_list(),
-            },
+            "method": self.method,
+            "frame": _frame_json(self.frame),
             "closed_at_start": self.closed_at_start,
             "waypoints": [
                 {
@@ -150,13 +158,42 @@ class Skill:
                     "gripper2frame": w.gripper2frame.to_list(),
                     "gripper2world": w.gripper2world.to_list(),
                     "cause": w.cause,
+                    **({"part": w.part} if self.parts else {}),
                 }
                 for w in self.waypoints
             ],
+            **({"parts": [_frame_json(f) for f in self.parts]} if self.parts else {}),
+            "warnings": list(self.warnings),
             "moved": [{"var": m.var, "object2frame": m.object2frame.to_list()} for m in self.moved],
             "classes": list(self.classes),
             "provenance": [_provenance_json(p) for p in self.provenance],
         }
+
+
+def _frame_json(frame: FrameChoice) -> dict[str, Any]:
+    return {
+        "branch": frame.branch,
+        "var": frame.var,
+        "node": frame.node,
+        "instant": frame.instant,
+        "t": frame.t_s,
+        "reason": frame.reason,
+        "facts": list(frame.facts),
+        "frame2world": frame.frame2world.to_list(),
+    }
+
+
+def _frame(frame: dict[str, Any]) -> FrameChoice:
+    return FrameChoice(
+        branch=frame["branch"],
+        var=frame["var"],
+        node=frame["node"],
+        instant=str(frame["instant"]),
+        t_s=frame["t"],
+        reason=str(frame["reason"]),
+        facts=tuple(str(f) for f in frame["facts"]),
+        frame2world=Pose.from_list(frame["frame2world"]),
+    )
 
 
 def _literal_json(lit: Literal) -> dict[str, Any]:
@@ -184,23 +221,13 @@ def _provenance_json(p: Provenance) -> dict[str, Any]:
 
 def skill_from_json(value: dict[str, Any]) -> Skill:
     """Rebuilds a skill from :meth:`Skill.to_json` output (raises ``KeyError``/``TypeError``/``ValueError``)."""
-    frame = value["frame"]
-    return Skill(
+    skill = Skill(
         name=str(value["name"]),
         parameters=tuple(Parameter(str(p["var"]), str(p["type"]), str(p["node"])) for p in value["parameters"]),
         preconditions=tuple(_literal(v) for v in value["preconditions"]),
         effects=tuple(_literal(v) for v in value["effects"]),
         inequalities=tuple((str(a), str(b)) for a, b in value["inequalities"]),
-        frame=FrameChoice(
-            branch=frame["branch"],
-            var=frame["var"],
-            node=frame["node"],
-            instant=str(frame["instant"]),
-            t_s=frame["t"],
-            reason=str(frame["reason"]),
-            facts=tuple(str(f) for f in frame["facts"]),
-            frame2world=Pose.from_list(frame["frame2world"]),
-        ),
+        frame=_frame(value["frame"]),
         waypoints=tuple(
             FramedWaypoint(
                 float(w["t"]),
@@ -208,6 +235,7 @@ def skill_from_json(value: dict[str, Any]) -> Skill:
                 Pose.from_list(w["gripper2frame"]),
                 Pose.from_list(w["gripper2world"]),
                 str(w["cause"]),
+                int(w.get("part", 0)),
             )
             for w in value["waypoints"]
         ),
@@ -227,7 +255,13 @@ def skill_from_json(value: dict[str, Any]) -> Skill:
             for p in value["provenance"]
         ),
         classes=tuple(str(c) for c in value.get("classes", ())),
+        parts=tuple(_frame(f) for f in value.get("parts", ())),
+        method=str(value.get("method", "paper")),
+        warnings=tuple(str(w) for w in value.get("warnings", ())),
     )
+    if any(not 0 <= w.part < len(skill.frames) for w in skill.waypoints):
+        raise ValueError(f"expected every waypoint's part below {len(skill.frames)}, found another")
+    return skill
 
 
 def _literal(value: dict[str, Any]) -> Literal:
