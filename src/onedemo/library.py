@@ -17,10 +17,14 @@ from pathlib import Path
 
 from onedemo.errors import LibraryError
 from onedemo.jsonfile import dumps, read_text, write_atomic
+from onedemo.scene.predicate_file import load_predicates
+from onedemo.scene.predicates import PredicateSet, default_predicates
 from onedemo.skill.model import Skill, skill_from_json
 
 DOMAIN_FILE = "domain.pddl"
 SKILLS_DIR = "skills"
+PREDICATES_FILE = "predicates.yaml"
+"""The user relations the library's skills were learned with, when there are any (``learn --predicates``)."""
 
 
 @dataclass(frozen=True)
@@ -29,6 +33,22 @@ class Library:
 
     path: Path
     skills: tuple[Skill, ...]
+
+    @property
+    def predicates_file(self) -> Path | None:
+        """The library's copy of its predicates file, if it has one."""
+        file = self.path / PREDICATES_FILE
+        return file if file.is_file() else None
+
+    @property
+    def predicates(self) -> PredicateSet:
+        """The predicates the library's skills were learned with.
+
+        Raises:
+            PredicateFileError: The library's predicates file is malformed.
+        """
+        file = self.predicates_file
+        return load_predicates(file) if file is not None else default_predicates()
 
     @property
     def names(self) -> list[str]:
@@ -74,7 +94,8 @@ def load_library(path: Path | str, must_exist: bool = True) -> Library:
 
 
 def save_library(path: Path | str, skills: Sequence[Skill], rendered: Mapping[str, str]) -> Library:
-    """Writes the library folder: every skill record and the rendered files, each atomically, the domain last.
+    """Writes the library folder: every skill record and the rendered files, each atomically, the domain last;
+    then removes the records and programs of skills the library no longer keeps.
 
     Args:
         path: The library folder.
@@ -92,6 +113,9 @@ def save_library(path: Path | str, skills: Sequence[Skill], rendered: Mapping[st
     try:
         for relative, text in sorted(files.items(), key=lambda kv: kv[0] == DOMAIN_FILE):
             write_atomic(path / relative, text)
+        for stale in sorted((path / SKILLS_DIR).glob("*")):
+            if stale.suffix in (".json", ".drl") and f"{SKILLS_DIR}/{stale.name}" not in files:
+                stale.unlink()
     except OSError as err:
         raise LibraryError(str(path), 0, f"expected a writable library folder, found {err.strerror or err}") from err
     return Library(path, ordered)

@@ -41,14 +41,13 @@ def test_the_skill_record_keeps_provenance_of_every_literal(paper_log: Path, tmp
     assert record["frame"]["branch"] == "released" and record["frame"]["node"] == "green"
 
 
-def test_learning_again_keeps_names_unique_and_name_overrides(paper_log: Path, tmp_path: Path) -> None:
+def test_learning_again_replaces_the_skills_and_a_name_renames_one(paper_log: Path, tmp_path: Path) -> None:
     library = tmp_path / "lib"
     assert main(["learn", str(paper_log), "--library", str(library)]) == 0
     assert main(["learn", str(paper_log), "--library", str(library), "--name", "Take Off"]) == 0
     names = sorted(p.stem for p in (library / "skills").glob("*.json"))
-    assert "take_off" in names
-    assert "pick_cube_from_spot_2" in names and "stack_cube_on_cube_2" in names
-    assert len(names) == 8
+    assert names == ["pick_cube_from_spot", "place_cube_on_spot", "stack_cube_on_cube", "take_off"]
+    assert sorted(p.stem for p in (library / "skills").glob("*.drl")) == names
 
 
 def test_show_lists_skills_in_plain_words(paper_log: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -58,7 +57,7 @@ def test_show_lists_skills_in_plain_words(paper_log: Path, tmp_path: Path, capsy
     assert main(["show", str(library)]) == 0
     out = capsys.readouterr().out
     assert "4 skill(s)" in out
-    assert "pick_cube_from_spot  from teach.jsonl segment 2" in out
+    assert "pick_cube_from_spot  (default method, 1 demonstration) from teach.jsonl segment 2" in out
     assert "needs nothing is on top of ?cube; ?gripper holds nothing; ?cube stands on ?spot" in out
 
 

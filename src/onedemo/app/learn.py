@@ -3,10 +3,11 @@
 Every log is read and validated first, so one bad file leaves the library untouched. Then each start/stop
 segment (cut at the gripper events too with ``split``) becomes a skill through :func:`onedemo.skill.extract.extract`,
 in log order, named by the user's next ``--name`` or by what it does, never clashing with a skill already in the
-library. :func:`learn_segments` is the one learning loop of onedemo: the command line, the demo, the study and
-the tests all call it. :func:`save_skills` renders the library's files (the domain with
-:func:`onedemo.planning.pddl.format_domain`, one DRL function per skill with :func:`onedemo.codegen.drl.drl_skill_file`)
-and writes them with :func:`onedemo.library.save_library`.
+library. :func:`learn_into` is the one learning loop of onedemo (the command line, the demo, the study and the
+tests all reach it): learning the same segment of the same log again replaces its skill, and with the default
+method a further demonstration of a known skill refines it instead of adding a copy. :func:`save_skills` renders
+the library's files (the domain with :func:`onedemo.planning.pddl.format_domain`, one DRL function per skill with
+:func:`onedemo.codegen.drl.drl_skill_file`) and writes them with :func:`onedemo.library.save_library`.
 """
 
 from __future__ import annotations
@@ -14,30 +15,50 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal as Choice
 
 from onedemo.codegen.drl import drl_skill_file
 from onedemo.demo.log import read_log
 from onedemo.demo.segment import Segment, segments
-from onedemo.library import DOMAIN_FILE, SKILLS_DIR, Library, load_library, save_library
+from onedemo.errors import LibraryError
+from onedemo.jsonfile import read_text
+from onedemo.library import DOMAIN_FILE, PREDICATES_FILE, SKILLS_DIR, Library, load_library, save_library
 from onedemo.names import code_identifier
 from onedemo.planning.pddl import format_domain
+from onedemo.scene.predicate_file import PredicateFileError, load_predicates
 from onedemo.scene.predicates import PredicateSet, default_predicates
 from onedemo.skill.conditions import DEFAULT, Method
 from onedemo.skill.extract import extract
-from onedemo.skill.model import Skill
+from onedemo.skill.model import Literal, Skill
+from onedemo.skill.refine import effect_difference, effect_renaming, refine
+
+Outcome = Choice["new", "replaced", "refined", "known"]
 
 
 @dataclass(frozen=True)
-class LearnResult:
-    """What a learn call did.
+class Learned:
+    """What became of one demonstrated segment.
 
     Attributes:
-        library: The library as written.
-        learned: The new skills, in demonstration order.
+        skill: The skill it gave, or the skill it refined or was already part of.
+        outcome: ``new``; ``replaced`` (the same segment of the same log learned again); ``refined`` (a further
+            demonstration of a known skill); ``known`` (already among the refined skill's demonstrations).
+        dropped: With ``refined``: the preconditions the new demonstration does not support, now dropped.
+        differs: Why the segment did not refine the skill asked for with ``--refine``, if it did not.
     """
 
-    library: Library
-    learned: tuple[Skill, ...]
+    skill: Skill
+    outcome: Outcome
+    dropped: tuple[Literal, ...] = ()
+    differs: str = ""
+
+
+@dataclass(frozen=True)
+class Learning:
+    """The skills after learning, and what became of each segment, in order."""
+
+    skills: tuple[Skill, ...]
+    learned: tuple[Learned, ...]
 
 
 def learn_segments(
@@ -46,41 +67,151 @@ def learn_segments(
     names: Sequence[str | None] = (),
     method: Method = DEFAULT,
 ) -> list[Skill]:
-    """One skill per segment, in order.
+    """The skills a list of segments teaches, in order (refined into each other when the method refines).
 
     Args:
         demonstrated: The segments.
         taken: Skill names already in use; each new skill's name avoids them and the names learned before it.
         names: Names for the first skills (``None``: derive one); the rest are derived.
         method: The extraction rules.
-
-    Returns:
-        The skills, in segment order.
     """
-    used = list(taken)
-    learned: list[Skill] = []
+    reserved = frozenset(taken)
+    learning = learn_into((), list(demonstrated), names, method, reserved=reserved)
+    return list(learning.skills)
+
+
+def learn_into(
+    known: Sequence[Skill],
+    demonstrated: Sequence[Segment],
+    names: Sequence[str | None] = (),
+    method: Method = DEFAULT,
+    refine_target: str | None = None,
+    reserved: frozenset[str] = frozenset(),
+) -> Learning:
+    """Learns segments into a set of known skills: the one learning loop of onedemo.
+
+    Each segment becomes a skill (:func:`onedemo.skill.extract.extract`) named by ``names`` in order or by what it
+    does. A segment already learned (same log SHA-256, same start and stop) replaces its skill, keeping the name.
+    With a refining method, a segment without a given name whose effects equal a known skill's up to renaming
+    refines that skill (:func:`onedemo.skill.refine.refine`); ``refine_target`` names the skill every segment must
+    refine, and one whose effects differ is learned as its own skill with the reason.
+
+    Raises:
+        LibraryError: ``refine_target`` is not a known skill.
+    """
+    skills = {s.name: s for s in known}
+    if refine_target is not None and refine_target not in skills:
+        raise LibraryError("--refine", 0, f"expected a skill of the library, found {refine_target!r}")
+    learned: list[Learned] = []
     for i, segment in enumerate(demonstrated):
         name = names[i] if i < len(names) else None
-        skill = extract(segment, taken=used, name=name, method=method)
-        used.append(skill.name)
-        learned.append(skill)
-    return learned
+        same = _learned_from(skills.values(), segment)
+        if same is not None and len(same.provenance) > 1:
+            learned.append(Learned(same, "known"))
+            continue
+        taken = {*reserved, *(n for n in skills if same is None or n != same.name)}
+        skill = extract(segment, taken=taken, name=name or (same.name if same else None), method=method)
+        if same is not None:
+            del skills[same.name]
+            skills[skill.name] = skill
+            learned.append(Learned(skill, "replaced"))
+            continue
+        outcome = _refined(skills, skill, method, refine_target) if name is None else None
+        if isinstance(outcome, Learned):
+            skills[outcome.skill.name] = outcome.skill
+            learned.append(outcome)
+            continue
+        skills[skill.name] = skill
+        learned.append(Learned(skill, "new", differs=outcome or ""))
+    return Learning(tuple(skills.values()), tuple(learned))
+
+
+def _learned_from(skills: Iterable[Skill], segment: Segment) -> Skill | None:
+    """The skill one of whose demonstrations is this very segment, if any."""
+    key = (segment.log_sha256, segment.t_start_s, segment.t_stop_s)
+    for skill in skills:
+        if any((p.log_sha256, p.t_start_s, p.t_stop_s) == key for p in skill.provenance):
+            return skill
+    return None
+
+
+def _refined(skills: dict[str, Skill], skill: Skill, method: Method, target: str | None) -> Learned | str | None:
+    """The refinement ``skill`` makes of a known skill, or why the asked one differs (``None``: nothing to do)."""
+    if target is None and not method.refine:
+        return None
+    candidates = [skills[target]] if target is not None else list(skills.values())
+    for known in candidates:
+        mapping = effect_renaming(known, skill)
+        if mapping is not None:
+            refinement = refine(known, skill, mapping)
+            return Learned(refinement.skill, "refined", refinement.dropped)
+    return effect_difference(skills[target], skill) if target is not None else None
+
+
+@dataclass(frozen=True)
+class LearnResult:
+    """What a learn call did.
+
+    Attributes:
+        library: The library as written.
+        learned: What became of each segment, in demonstration order.
+    """
+
+    library: Library
+    learned: tuple[Learned, ...]
 
 
 def learn_into_library(
-    logs: Sequence[Path | str], library: Path | str, names: Sequence[str] = (), split: bool = False
+    logs: Sequence[Path | str],
+    library: Path | str,
+    names: Sequence[str] = (),
+    split: bool = False,
+    method: Method = DEFAULT,
+    refine_target: str | None = None,
+    predicates_file: Path | str | None = None,
 ) -> LearnResult:
     """Learns every segment of the logs into the library folder (created when missing).
 
+    Args:
+        logs: The demonstration logs.
+        library: The library folder.
+        names: Names for the first learned skills, in order.
+        split: Cut every segment at its gripper events.
+        method: The extraction rules.
+        refine_target: The skill every segment must refine (``--refine``).
+        predicates_file: User relations (``--predicates``); the library keeps a copy and grounds with it ever after.
+
     Raises:
-        InputError: A log or the library is malformed or the library cannot be written; nothing is written then.
+        InputError: A log, the predicates file or the library is malformed, the predicates differ from the
+            library's, or the library cannot be written; nothing is written then.
     """
     current = load_library(library, must_exist=False)
+    relations = _relations_text(current, predicates_file)
+    predicates = load_predicates(predicates_file) if predicates_file is not None else current.predicates
     parsed = [read_log(path) for path in logs]
-    demonstrated = [segment for log in parsed for segment in segments(log, split=split)]
-    learned = learn_segments(demonstrated, current.names, [code_identifier(n) for n in names])
-    written = save_skills(library, [*current.skills, *learned])
-    return LearnResult(written, tuple(learned))
+    demonstrated = [segment for log in parsed for segment in segments(log, predicates, split=split)]
+    learning = learn_into(current.skills, demonstrated, [code_identifier(n) for n in names], method, refine_target)
+    written = save_skills(library, learning.skills, predicates, relations)
+    return LearnResult(written, learning.learned)
+
+
+def _relations_text(current: Library, predicates_file: Path | str | None) -> str | None:
+    """The text of the library's predicates file after this learn, or ``None`` for the defaults."""
+    kept = read_text(current.predicates_file, LibraryError) if current.predicates_file is not None else None
+    if predicates_file is None:
+        return kept
+    given = read_text(Path(predicates_file), PredicateFileError)
+    if kept is not None and kept != given:
+        raise PredicateFileError(
+            str(predicates_file),
+            0,
+            f"expected the predicates the library was learned with ({current.predicates_file}), found others",
+        )
+    if kept is None and current.skills:
+        raise PredicateFileError(
+            str(predicates_file), 0, "expected a new library: its skills were learned with the default predicates"
+        )
+    return given
 
 
 def library_files(skills: Sequence[Skill], predicates: PredicateSet | None = None) -> dict[str, str]:
@@ -91,11 +222,19 @@ def library_files(skills: Sequence[Skill], predicates: PredicateSet | None = Non
     return files
 
 
-def save_skills(library: Path | str, skills: Sequence[Skill], predicates: PredicateSet | None = None) -> Library:
-    """Writes a whole library: records, domain and programs.
+def save_skills(
+    library: Path | str,
+    skills: Sequence[Skill],
+    predicates: PredicateSet | None = None,
+    relations: str | None = None,
+) -> Library:
+    """Writes a whole library: records, domain and programs, and the predicates file when there is one.
 
     Raises:
         LibraryError: The folder cannot be written.
     """
     ordered = sorted(skills, key=lambda s: s.name)
-    return save_library(library, ordered, library_files(ordered, predicates))
+    files = library_files(ordered, predicates)
+    if relations is not None:
+        files[PREDICATES_FILE] = relations
+    return save_library(library, ordered, files)

@@ -19,9 +19,9 @@ from typing import Any
 
 from onedemo.codegen.program import format_drl_program, program_from_plan, transit_height
 from onedemo.codegen.urscript import format_urscript_program
-from onedemo.errors import InputError
-from onedemo.jsonfile import dumps, write_atomic
-from onedemo.library import load_library
+from onedemo.errors import InputError, LibraryError
+from onedemo.jsonfile import dumps, read_text, write_atomic
+from onedemo.library import PREDICATES_FILE, load_library
 from onedemo.names import original_name
 from onedemo.planning.contracts import contract_json
 from onedemo.planning.planners import DEFAULT_PLANNER
@@ -66,11 +66,11 @@ def plan_into_folder(
     Raises:
         InputError: The library, a scene or the goal is malformed, or the folder cannot be written.
     """
-    skills = load_library(library).skills
+    lib = load_library(library)
     init_scene = read_scene(init)
     goal_scene = read_scene(goal) if goal is not None else None
     report = plan_scenes(
-        skills,
+        lib.skills,
         init_scene,
         goal_scene,
         goal_facts,
@@ -78,13 +78,17 @@ def plan_into_folder(
         timeout_s=timeout_s,
         optimal=optimal,
         include_all=include_all,
+        predicates=lib.predicates,
     )
-    written = write_plan_folder(out, report, init_scene, goal_scene)
+    relations = read_text(lib.predicates_file, LibraryError) if lib.predicates_file is not None else None
+    written = write_plan_folder(out, report, init_scene, goal_scene, relations)
     return PlanOutcome(report, Path(out), tuple(written))
 
 
-def render_plan_folder(report: PlanReport, init: Scene, goal: Scene | None) -> dict[str, str]:
-    """Every file of the output folder, name → text."""
+def render_plan_folder(
+    report: PlanReport, init: Scene, goal: Scene | None, relations: str | None = None
+) -> dict[str, str]:
+    """Every file of the output folder, name → text (``relations``: the library's predicates file)."""
     files = {
         "domain.pddl": report.task.domain_pddl,
         "problem.pddl": report.task.problem_pddl,
@@ -93,6 +97,8 @@ def render_plan_folder(report: PlanReport, init: Scene, goal: Scene | None) -> d
     }
     if goal is not None:
         files["goal.json"] = format_scene(goal)
+    if relations is not None:
+        files[PREDICATES_FILE] = relations
     if not report.is_solved:
         lines = [report.reason, *(report.diagnosis.lines()[1:] if report.diagnosis else [])]
         files["diagnosis.txt"] = "\n".join(lines) + "\n"
@@ -127,16 +133,18 @@ def plan_json(report: PlanReport) -> dict[str, Any]:
     }
 
 
-def write_plan_folder(out: Path | str, report: PlanReport, init: Scene, goal: Scene | None) -> list[Path]:
+def write_plan_folder(
+    out: Path | str, report: PlanReport, init: Scene, goal: Scene | None, relations: str | None = None
+) -> list[Path]:
     """Writes the output folder and returns the written paths, sorted.
 
     Raises:
         InputError: The folder cannot be written.
     """
     out = Path(out)
-    files = render_plan_folder(report, init, goal)
+    files = render_plan_folder(report, init, goal, relations)
     try:
-        for name in (*PLAN_FILES, "diagnosis.txt"):
+        for name in (*PLAN_FILES, "diagnosis.txt", PREDICATES_FILE):
             if name not in files:
                 (out / name).unlink(missing_ok=True)
         for name, text in sorted(files.items()):

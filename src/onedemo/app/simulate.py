@@ -7,7 +7,8 @@ with every check (:func:`onedemo.sim.executor.execute`), and judges the goal on 
 goal is the relational facts of ``DIR/goal.json`` grounded by the update function, by the goal rule of
 :func:`onedemo.planning.problem.goal_triplets` (as for a problem's goal), together with the goal literals
 ``plan.json`` records. It writes ``DIR/final.json`` (the end state as a scene file) and, when
-offscreen rendering works, ``DIR/start.png`` and ``DIR/end.png``.
+offscreen rendering works, ``DIR/start.png`` and ``DIR/end.png``. A ``DIR/predicates.yaml`` (the library's user
+relations, copied by ``onedemo plan``) grounds the cell and the goal as the skills were learned.
 """
 
 from __future__ import annotations
@@ -17,9 +18,12 @@ from pathlib import Path
 
 from onedemo.errors import ProgramError
 from onedemo.jsonfile import read_text
+from onedemo.library import PREDICATES_FILE
 from onedemo.planning.problem import goal_triplets
 from onedemo.scene.files import read_scene, scene_network, write_scene
 from onedemo.scene.network import Triplet
+from onedemo.scene.predicate_file import load_predicates
+from onedemo.scene.predicates import PredicateSet
 from onedemo.sim.cell import Cell
 from onedemo.sim.contract import bindings_from_plan, goal_from_plan
 from onedemo.sim.executor import ExecutionReport, ExecutorConfig, execute
@@ -78,7 +82,8 @@ def simulate_folder(
     program = parse_program(text, str(program_path))
     plan_path = folder / "plan.json"
     steps = bindings_from_plan(plan_path, skills, program.functions) if plan_path.exists() else []
-    goal = _goal(folder)
+    predicates = load_predicates(folder / PREDICATES_FILE) if (folder / PREDICATES_FILE).is_file() else None
+    goal = _goal(folder, predicates)
     cell = Cell.from_scene(init)
     written: list[Path] = []
     note = None
@@ -87,7 +92,7 @@ def simulate_folder(
             written.append(save_png(cell, folder / "start.png"))
     except RenderError as err:
         note = str(err)
-    report = execute(cell, program, steps, config)
+    report = execute(cell, program, steps, config, predicates=predicates)
     write_scene(folder / "final.json", cell.scene(str(folder / "final.json")))
     try:
         if images and note is None:
@@ -98,10 +103,12 @@ def simulate_folder(
     return SimulationResult(report, goal, unmet, tuple(written), note)
 
 
-def _goal(folder: Path) -> tuple[tuple[Triplet, bool], ...]:
+def _goal(folder: Path, predicates: PredicateSet | None) -> tuple[tuple[Triplet, bool], ...]:
     literals: set[tuple[Triplet, bool]] = set()
     if (folder / "goal.json").exists():
-        literals.update((fact, True) for fact in goal_triplets(scene_network(read_scene(folder / "goal.json"))))
+        literals.update(
+            (fact, True) for fact in goal_triplets(scene_network(read_scene(folder / "goal.json"), predicates))
+        )
     if (folder / "plan.json").exists():
         literals.update(goal_from_plan(folder / "plan.json") or [])
     return tuple(sorted(literals))

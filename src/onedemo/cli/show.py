@@ -15,6 +15,7 @@ from rich.markup import escape
 
 from onedemo.library import load_library
 from onedemo.planning.assembly import assemble
+from onedemo.scene.predicates import default_predicates
 from onedemo.skill.explain import describe
 
 
@@ -28,19 +29,24 @@ def run(args: argparse.Namespace) -> int:
     console = Console(highlight=False, soft_wrap=True)
     library = load_library(args.library)
     assembly = assemble(library.skills)
+    words = {**default_predicates(close_to=True).words(), **library.predicates.words()}
     kept = len(assembly.skills)
     console.print(f"{len(library.skills)} skill(s) in {escape(str(args.library))}, {kept} after merging duplicates")
     for skill in assembly.skills:
         sources = ", ".join(
             f"{p.log} segment {p.segment} ({p.t_start_s:.2f}-{p.t_stop_s:.2f} s)" for p in skill.provenance
         )
-        console.print(f"[bold]{skill.name}[/bold]  from {escape(sources)}")
+        count = len(skill.provenance)
+        console.print(
+            f"[bold]{skill.name}[/bold]  ({skill.method} method, {count} demonstration{'s' if count > 1 else ''}) "
+            f"from {escape(sources)}"
+        )
         merged = assembly.merged_into(skill.name)
         if merged:
             console.print(f"  merges {', '.join(merged)} (the same conditions and effects up to parameter renaming)")
         for by in assembly.subsumers(skill.name):
             console.print(f"  subsumed by {by} (same effects, fewer preconditions)")
-        for line in describe(skill):
+        for line in describe(skill, words):
             console.print(f"  {escape(line)}")
         console.print(f"  frame: {skill.frame.branch} ({skill.frame.var or 'world'}), {len(skill.waypoints)} waypoints")
     return 0

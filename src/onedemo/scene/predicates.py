@@ -14,7 +14,7 @@ same update: "a not held" reads ``is_holding``. Derived predicates (``is_gripper
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -253,6 +253,38 @@ def _xy_distance_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
 
 def _not_held() -> Condition:
     return Condition("not held by the gripper", _held_v, _held_n, 0.0, 0.0)
+
+
+MEASURES: Mapping[str, tuple[str, VectorMeasure, PairMeasure]] = {
+    "gripper_closed": ("gripper closed", _open_v, _open_n),
+    "distance": ("distance between the centres", _distance_v, _distance_n),
+    "xy_distance": ("xy distance between the centres", _xy_distance_v, _xy_distance_n),
+    "not_held": ("not held by the gripper", _held_v, _held_n),
+    "gap": ("gap between the bottom of a and the top of b", _gap_v, _gap_n),
+    "no_overlap": ("1 - xy footprint overlap / smaller footprint", _no_overlap_v, _no_overlap_n),
+    "height_above_table": ("height of a's bottom above the table", _above_table_v, _above_table_n),
+    "outside_spot": ("distance of a's xy centre outside spot b", _outside_spot_v, _outside_spot_n),
+}
+"""The measures a user relation may combine, by name: ``(words, vectorised, per pair)``, each true while
+``measure <= threshold``."""
+
+
+def measured_relation(
+    name: str, kinds: tuple[str, str], measures: Sequence[tuple[str, float, float]], words: str
+) -> Relation:
+    """A user relation whose conditions are measures of :data:`MEASURES` with enter and exit thresholds.
+
+    Raises:
+        KeyError: A measure is not one of :data:`MEASURES`.
+        ValueError: An exit threshold is below its enter threshold.
+    """
+    conditions = []
+    for measure, enter, exit in measures:
+        what, vector, naive = MEASURES[measure]
+        if exit < enter:
+            raise ValueError(f"exit threshold {exit} is below enter threshold {enter}")
+        conditions.append(Condition(what, vector, naive, enter, exit))
+    return Relation(name, kinds, tuple(conditions), words)
 
 
 IS_HOLDING = Relation(

@@ -56,6 +56,8 @@ class Method:
         agent: The gripper is always a node of interest (the agent takes part in every skill).
         piecewise: A segment that grasps and releases keeps one skill whose motion is stored per part, each
             part in the frame Fig. 5 picks for it.
+        refine: A further demonstration of a known skill (the same effects up to renaming) refines it
+            (:mod:`onedemo.skill.refine`) instead of adding a copy.
     """
 
     name: Literal["paper", "default"] = "paper"
@@ -64,6 +66,7 @@ class Method:
     frame: Literal["tree", "nearest"] = "tree"
     agent: bool = False
     piecewise: bool = False
+    refine: bool = False
 
     @property
     def label(self) -> str:
@@ -74,8 +77,9 @@ class Method:
 PAPER = Method()
 """The paper's rules exactly (section 2)."""
 
-DEFAULT = Method(name="default", agent=True, piecewise=True)
-"""onedemo's default: the paper's rules, the gripper always a node of interest, non-atomic motion piecewise."""
+DEFAULT = Method(name="default", agent=True, piecewise=True, refine=True)
+"""onedemo's default: the paper's rules, the gripper always a node of interest, non-atomic motion piecewise,
+further demonstrations refining known skills."""
 
 METHODS = {"default": DEFAULT, "paper": PAPER}
 """The methods a user can choose, by name."""
