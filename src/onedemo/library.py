@@ -94,8 +94,9 @@ def load_library(path: Path | str, must_exist: bool = True) -> Library:
 
 
 def save_library(path: Path | str, skills: Sequence[Skill], rendered: Mapping[str, str]) -> Library:
-    """Writes the library folder: every skill record and the rendered files, each atomically, the domain last;
-    then removes the records and programs of skills the library no longer keeps.
+    """Writes the library folder, then removes the files of skills the library no longer keeps.
+
+    Every skill record and every rendered file is written atomically, the domain last.
 
     Args:
         path: The library folder.
