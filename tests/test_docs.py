@@ -45,7 +45,7 @@ def example(kind: str, tmp_path: Path, name: str) -> Path:
 
 
 def test_every_example_is_marked() -> None:
-    assert set(examples()) == {"log", "scene", "plan"}
+    assert set(examples()) == {"log", "scene", "plan", "predicates"}
 
 
 def test_log_example_reads_and_learns_a_grasp(tmp_path: Path) -> None:
@@ -156,3 +156,12 @@ def test_relative_links_resolve(document: Path) -> None:
         elif anchor and path.suffix == ".md" and anchor not in anchors(path):
             broken.append(f"{target}: no heading with this anchor")
     assert broken == []
+
+
+def test_predicates_example_loads_with_its_relations(tmp_path: Path) -> None:
+    from onedemo.scene.predicate_file import load_predicates
+
+    predicates = load_predicates(example("predicates", tmp_path, "predicates.yaml"))
+    centred, near = predicates.relation("is_centred_on"), predicates.relation("is_near")
+    assert centred.kinds == ("cube", "spot") and centred.conditions[0].enter == 0.01
+    assert near.words == "{0} near {1}" and len(near.conditions) == 2
