@@ -62,7 +62,7 @@ def test_a_second_demonstration_drops_a_condition_that_only_happened_to_hold(
     assert main(["learn", str(second), "--library", lib]) == 0
     out = capsys.readouterr().out
     assert "a further demonstration of pick_cube_from_spot: refined, now from 2 demonstrations" in out
-    assert "no longer needs ?cube stands in the middle of ?spot" in out
+    assert "it no longer needs ?cube stands in the middle of ?spot" in out
     (refined,) = load_library(lib).skills
     assert "(is_centred_on ?cube ?spot)" not in {lit.pddl() for lit in refined.preconditions}
     assert [p.log for p in refined.provenance] == ["first.jsonl", "second.jsonl"]

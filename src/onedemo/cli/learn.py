@@ -93,7 +93,7 @@ def print_learned(console: Console, item: Learned, library: Path, words: Mapping
         n = len(skill.provenance)
         console.print(f"a further demonstration of {skill.name}: refined, now from {n} demonstrations")
         for lit in item.dropped:
-            console.print(f"  no longer needs {escape(literal_words(lit, words))}  [dim]{escape(lit.pddl())}[/dim]")
+            console.print(f"  it no longer needs {escape(literal_words(lit, words))}  [dim]{escape(lit.pddl())}[/dim]")
     if item.differs:
         console.print(f"[yellow]learned as a skill of its own[/yellow]: {escape(item.differs)}")
     print_skill(console, skill, library, words)

@@ -1,24 +1,50 @@
 """Skills in the teacher's words, with the PDDL beside them for experts.
 
 Each literal is rendered through the plain-words template of its predicate (``{0} holds {1}``), with the
-parameters as ``?var`` and, when asked, the demonstrated node in brackets. Preconditions read "needs …",
-add effects "afterwards …" and delete effects "no longer …".
+parameters as ``?var`` and, when asked, the demonstrated node in brackets. A negated literal, or a fact a skill
+makes false, reads as the opposite sentence: ``something is on top of ?cube`` for ``is_clear_from_top``,
+``?gripper no longer holds ?cube`` for ``is_holding`` (:data:`OPPOSITES`; a user relation without one reads
+"it is no longer true that …"). Preconditions read "needs …", and what the skill makes true and false reads
+"afterwards …".
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 
-from onedemo.scene.predicates import default_predicates
+from onedemo.scene.predicates import (
+    CLEAR_FROM_TOP,
+    CLOSE_TO,
+    GRIPPER_EMPTY,
+    HOLDING,
+    OCCUPYING_SPOT,
+    SPOT_EMPTY,
+    STACKED_ON,
+    default_predicates,
+)
 from onedemo.skill.model import Literal, Skill
+
+OPPOSITES = {
+    CLEAR_FROM_TOP: "something is on top of {0}",
+    GRIPPER_EMPTY: "{0} holds something",
+    SPOT_EMPTY: "{0} is taken",
+    HOLDING: "{0} no longer holds {1}",
+    STACKED_ON: "{0} no longer sits on {1}",
+    OCCUPYING_SPOT: "{0} no longer stands on {1}",
+    CLOSE_TO: "{0} is not close to {1}",
+}
+"""How the opposite of each default predicate reads."""
 
 
 def literal_words(lit: Literal, words: Mapping[str, str], nodes: Mapping[str, str] | None = None) -> str:
-    """A literal in words, e.g. ``?gripper holds ?cube``."""
+    """A literal in words, e.g. ``?gripper holds ?cube``, or ``something is on top of ?cube`` when negated."""
     names = [f"?{a}" + (f" ({nodes[a]})" if nodes and a in nodes else "") for a in lit.args]
     template = words.get(lit.label)
     text = template.format(*names) if template else f"{lit.label}({', '.join(names)})"
-    return f"not ({text})" if lit.negated else text
+    if not lit.negated:
+        return text
+    opposite = OPPOSITES.get(lit.label)
+    return opposite.format(*names) if opposite else f"it is no longer true that {text}"
 
 
 def describe(skill: Skill, words: Mapping[str, str] | None = None) -> list[str]:
@@ -27,11 +53,9 @@ def describe(skill: Skill, words: Mapping[str, str] | None = None) -> list[str]:
     params = ", ".join(f"?{p.var} a {p.cls} (was {p.node!r})" for p in skill.parameters)
     pre = [literal_words(lit, words) for lit in skill.preconditions]
     pre += [f"?{a} and ?{b} are different" for a, b in skill.inequalities]
-    add = [literal_words(lit, words) for lit in skill.effects if not lit.negated]
-    gone = [literal_words(Literal(lit.label, lit.args), words) for lit in skill.effects if lit.negated]
+    after = [literal_words(lit, words) for lit in skill.effects]
     return [
         f"takes {params}" if params else "takes nothing",
         "needs " + ("; ".join(pre) if pre else "nothing"),
-        "afterwards " + ("; ".join(add) if add else "nothing new holds"),
-        ("no longer " + "; ".join(gone)) if gone else "undoes nothing",
+        "afterwards " + ("; ".join(after) if after else "nothing changes"),
     ]
