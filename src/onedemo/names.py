@@ -124,3 +124,14 @@ def code_identifier(text: str) -> str:
     if keyword.iskeyword(ident) or ident in {"posx", "movel", "wait", "user", "ref"}:
         ident += "_"
     return ident
+
+
+def user_skill_name(text: str) -> str:
+    """A skill name chosen by a user (``learn --name``) as a code identifier.
+
+    Raises:
+        ValueError: The name has no letter or digit, so nothing of it would survive.
+    """
+    if not re.search(r"[a-z0-9]", text.lower()):
+        raise ValueError(f"expected a skill name with at least one letter or digit, found {text!r}")
+    return code_identifier(text)

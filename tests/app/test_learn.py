@@ -86,7 +86,7 @@ def test_a_demonstration_with_other_effects_is_never_merged_silently(
     assert out.count("learned as a skill of its own") == 2
     assert len(load_library(lib).skills) == 3
     assert main(["learn", str(tmp_path / "two.jsonl"), "--library", lib, "--refine", "fly"]) == 2
-    assert "--refine:0: expected a skill of the library, found 'fly'" in capsys.readouterr().err
+    assert "error: --refine: expected a skill of the library, found 'fly'" in capsys.readouterr().err
 
 
 def test_a_bad_predicates_file_is_one_line_naming_file_line_and_field(

@@ -38,6 +38,9 @@ if TYPE_CHECKING:
     from onedemo.app.scenarios import CameraTeaching
     from onedemo.app.simulate import SimulationResult
 
+CAMERA_FILES = ("truth.jsonl", "camera.yaml", "markers.yaml")
+"""What a camera run of the demo adds to its folder."""
+
 INIT_TOWER = ("yellow", "red", "green")
 GOAL_SPOT = "spot_3"
 
@@ -91,6 +94,8 @@ def teach(out: Path, seed: int, camera: bool = False) -> Taught:
     log = out / "teach.jsonl"
     rng = np.random.default_rng(seed)
     if not camera:
+        for name in CAMERA_FILES:  # a camera run's files would not describe this run
+            (out / name).unlink(missing_ok=True)
         return Taught(teach_in_physics(log, rng, names=None), log)
     taught = teach_through_camera(log, out / "truth.jsonl", rng, names=None)
     write_camera(out / "camera.yaml", taught.camera)

@@ -6,9 +6,10 @@ and writes the output folder (``docs/formats.md``, "The plan folder").
 Always written: ``domain.pddl`` (the assembled domain the plan is for), ``problem.pddl``, ``planner.log``
 and the scenes as ``init.json`` and ``goal.json`` (when the goal is a scene). With a valid plan also
 ``plan.txt`` (one ``(skill obj…)`` per line, PDDL names), ``plan.json`` (the steps with original names),
-``program.drl`` and ``program.script``. Without one, ``diagnosis.txt`` instead, and plan and program files
-left by an earlier run in the folder are removed so that they cannot be mistaken for this run's. Every
-file is rendered first and then written atomically; the text is deterministic.
+``program.drl`` and ``program.script``. Without one, ``diagnosis.txt`` instead. Every file onedemo writes into a
+plan folder (:data:`OWNED_FILES`, ``simulate``'s results included) that this run does not write is removed, so
+that nothing left by an earlier run can be mistaken for this run's; other files are left alone. Every file is
+rendered first and then written atomically; the text is deterministic.
 """
 
 from __future__ import annotations
@@ -33,6 +34,22 @@ from onedemo.scene.predicates import default_predicates
 from onedemo.skill.model import Skill
 
 PLAN_FILES = ("plan.txt", "plan.json", "program.drl", "program.script")
+
+OWNED_FILES = (
+    *PLAN_FILES,
+    "diagnosis.txt",
+    "domain.pddl",
+    "problem.pddl",
+    "planner.log",
+    "init.json",
+    "goal.json",
+    PREDICATES_FILE,
+    "final.json",
+    "start.png",
+    "end.png",
+)
+"""Every file ``onedemo plan`` and ``onedemo simulate`` write into a plan folder: a new plan removes the ones it
+does not write, so the folder always holds one run (other files are left alone)."""
 
 
 @dataclass(frozen=True)
@@ -144,7 +161,7 @@ def write_plan_folder(
     out = Path(out)
     files = render_plan_folder(report, init, goal, relations)
     try:
-        for name in (*PLAN_FILES, "diagnosis.txt", PREDICATES_FILE):
+        for name in OWNED_FILES:
             if name not in files:
                 (out / name).unlink(missing_ok=True)
         for name, text in sorted(files.items()):

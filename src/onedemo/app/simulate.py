@@ -6,21 +6,23 @@ or the skill library's records when one is given), executes the program
 with every check (:func:`onedemo.sim.executor.execute`), and judges the goal on the final semantic network. The
 goal is the relational facts of ``DIR/goal.json`` grounded by the update function, by the goal rule of
 :func:`onedemo.planning.problem.goal_triplets` (as for a problem's goal), together with the goal literals
-``plan.json`` records. It writes ``DIR/final.json`` (the end state as a scene file) and, when
-offscreen rendering works, ``DIR/start.png`` and ``DIR/end.png``. A ``DIR/predicates.yaml`` (the library's user
+``plan.json`` records. It writes ``DIR/final.json`` (the end state as a scene file, with ``goal_reached``:
+whether every check passed and the goal holds) and, when offscreen rendering works, ``DIR/start.png`` and
+``DIR/end.png`` (removing those of an earlier run otherwise). A ``DIR/predicates.yaml`` (the library's user
 relations, copied by ``onedemo plan``) grounds the cell and the goal as the skills were learned.
 """
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
 from onedemo.errors import ProgramError
-from onedemo.jsonfile import read_text
+from onedemo.jsonfile import dumps, read_text, write_atomic
 from onedemo.library import PREDICATES_FILE
 from onedemo.planning.problem import goal_triplets
-from onedemo.scene.files import read_scene, scene_network, write_scene
+from onedemo.scene.files import format_scene, read_scene, scene_network
 from onedemo.scene.network import Triplet
 from onedemo.scene.predicate_file import load_predicates
 from onedemo.scene.predicates import PredicateSet
@@ -93,13 +95,18 @@ def simulate_folder(
     except RenderError as err:
         note = str(err)
     report = execute(cell, program, steps, config, predicates=predicates)
-    write_scene(folder / "final.json", cell.scene(str(folder / "final.json")))
+    unmet = tuple(_pddl(fact, value) for fact, value in goal if (fact in report.network.facts) != value)
+    final = json.loads(format_scene(cell.scene(str(folder / "final.json"))))
+    final["goal_reached"] = report.ok and not unmet
+    write_atomic(folder / "final.json", dumps(final))
     try:
         if images and note is None:
             written.append(save_png(cell, folder / "end.png"))
     except RenderError as err:
         note = str(err)
-    unmet = tuple(_pddl(fact, value) for fact, value in goal if (fact in report.network.facts) != value)
+    for name in ("start.png", "end.png"):  # images of an earlier run would show another outcome
+        if folder / name not in written:
+            (folder / name).unlink(missing_ok=True)
     return SimulationResult(report, goal, unmet, tuple(written), note)
 
 

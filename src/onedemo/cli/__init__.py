@@ -2,7 +2,8 @@
 
 Each subcommand module has ``add_arguments(parser)`` and ``run(args) -> int``; :data:`COMMANDS` lists them
 and feeds ``argparse``. Bad input surfaces as :class:`onedemo.errors.InputError` and is printed as one line
-``error: <file>:<line>: <message>`` with exit code 2, never a traceback.
+``error: <file>:<line>: <message>`` (``error: --argument: <message>`` for a command-line argument) with exit
+code 2, never a traceback. Every ``--help`` shows each option's default.
 """
 
 from __future__ import annotations
@@ -30,6 +31,16 @@ COMMANDS: dict[str, str] = {
 """Subcommand name → one-line help; the module is ``onedemo.cli.<name with _ for ->``."""
 
 
+class _DefaultsHelp(argparse.HelpFormatter):
+    """Help that shows every option's default, unless it has none (``None``) or is a plain switch."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = action.help or ""
+        if "%(default)" in text or action.default in (None, False, argparse.SUPPRESS) or not action.option_strings:
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every registered subcommand."""
     parser = argparse.ArgumentParser(prog="onedemo", description="Teach a robot a skill with one demonstration.")
@@ -37,7 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, help_text in COMMANDS.items():
         module = importlib.import_module(f"onedemo.cli.{name.replace('-', '_')}")
-        command = sub.add_parser(name, help=help_text, description=help_text)
+        command = sub.add_parser(name, help=help_text, description=help_text, formatter_class=_DefaultsHelp)
         module.add_arguments(command)
         command.set_defaults(run=module.run)
     return parser
@@ -49,9 +60,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         code: int = args.run(args)
     except InputError as err:
-        print(f"error: {err}", file=sys.stderr)
+        print(f"error: {error_line(err)}", file=sys.stderr)
         return 2
     except OnedemoError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     return code
+
+
+def error_line(err: InputError) -> str:
+    """``file:line: message`` for a file, ``--argument: message`` for a command-line argument (no line)."""
+    where = err.file if err.file.startswith("--") else f"{err.file}:{err.line}"
+    return " ".join(f"{where}: {err.message}".split())

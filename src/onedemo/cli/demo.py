@@ -17,6 +17,7 @@ from rich.markup import escape
 from onedemo.app import demo
 from onedemo.app.plan import step_words
 from onedemo.cli.learn import print_skill
+from onedemo.cli.output import Output
 
 if TYPE_CHECKING:
     from onedemo.app.scenarios import CameraTeaching
@@ -37,6 +38,7 @@ def run(args: argparse.Namespace) -> int:
     from onedemo.cli.simulate import print_result  # MuJoCo is imported only when the demo runs
 
     console = Console(highlight=False, soft_wrap=True)
+    output = Output(out=console, err=console)
     out: Path = args.out
     started = time.perf_counter()
 
@@ -52,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     console.rule("[bold]2. learn[/bold]: one skill per segment")
     library = demo.learn(out, list(taught.skills.values()))
     for skill in taught.skills.values():
-        print_skill(console, skill, library.path)
+        print_skill(output, skill, library.path)
 
     console.rule("[bold]3. plan[/bold]: reverse the tower yellow/red/green on spot_1 onto spot_3 (never demonstrated)")
     plan = demo.plan_tower(out, library, args.camera)
@@ -73,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
 
     console.rule("[bold]4. execute[/bold]: program.drl in the physics cell, every step checked")
     result = demo.execute(plan, library, images=not args.no_images)
-    print_result(console, result, plan.folder)
+    print_result(output, result, plan.folder)
     console.print(f"[bold]done[/bold] in {time.perf_counter() - started:.1f} s wall time")
     return 0 if result.reached else 1
 

@@ -10,10 +10,8 @@ from collections import Counter
 from collections.abc import Mapping
 from pathlib import Path
 
-from rich.console import Console
-from rich.markup import escape
-
 from onedemo.app.learn import Learned, learn_into_library
+from onedemo.cli.output import Output, add_output_arguments, said
 from onedemo.planning.pddl import format_action
 from onedemo.scene.predicates import default_predicates
 from onedemo.skill.conditions import METHODS
@@ -37,7 +35,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="default",
         help="default: the paper's rules made safe (the gripper always takes part, a pick-and-place moves "
         "relative to the cube then to the target, further demonstrations refine a skill); "
-        "paper: the paper's rules exactly (default: %(default)s)",
+        "paper: the paper's rules exactly",
     )
     parser.add_argument(
         "--refine", metavar="SKILL", help="a further demonstration of this skill: keep what every demonstration needs"
@@ -48,11 +46,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="FILE",
         help="user relations (YAML) on top of the default predicates; the library keeps a copy",
     )
+    add_output_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     """Learns and prints each skill."""
-    console = Console(highlight=False, soft_wrap=True)
+    output = Output.of(args)
     result = learn_into_library(
         args.logs,
         args.library,
@@ -62,59 +61,77 @@ def run(args: argparse.Namespace) -> int:
         refine_target=args.refine,
         predicates_file=args.predicates,
     )
+    output.document(
+        {
+            "library": str(args.library),
+            "learned": [
+                {
+                    "skill": item.skill.name,
+                    "outcome": item.outcome,
+                    "dropped": [lit.pddl() for lit in item.dropped],
+                    "differs": item.differs,
+                    "record": item.skill.to_json(),
+                }
+                for item in result.learned
+            ],
+            "skills": [s.name for s in result.library.skills],
+        }
+    )
     if len(args.name) > len(result.learned):
-        console.print(
+        output.note(
             f"[yellow]warning[/yellow]: {len(args.name)} --name given for {len(result.learned)} segment(s); "
-            f"unused: {', '.join(args.name[len(result.learned) :])}"
+            f"unused: {said(', '.join(args.name[len(result.learned) :]))}"
         )
     if not result.learned:
-        console.print("no start/stop segment in the logs: nothing learned")
+        output.result("no start/stop segment in the logs: nothing learned")
     words = {**default_predicates(close_to=True).words(), **result.library.predicates.words()}
     for item in result.learned:
-        print_learned(console, item, args.library, words)
+        print_learned(output, item, args.library, words)
     counts = Counter(item.outcome for item in result.learned)
     done = ", ".join(f"{n} {OUTCOME_WORDS[o]}" for o, n in sorted(counts.items()))
-    console.print(f"{len(result.library.skills)} skill(s) in {escape(str(args.library))} ({done})")
+    output.result(f"{len(result.library.skills)} skill(s) in {said(args.library)} ({done})")
     return 0
 
 
 OUTCOME_WORDS = {"known": "already learned", "new": "new", "refined": "refined", "replaced": "learned again"}
 
 
-def print_learned(console: Console, item: Learned, library: Path, words: Mapping[str, str]) -> None:
+def print_learned(output: Output, item: Learned, library: Path, words: Mapping[str, str]) -> None:
     """Prints what became of one segment, then the skill."""
     skill = item.skill
+    name = said(skill.name)
     if item.outcome == "replaced":
-        console.print(f"[dim]this segment was learned before: {skill.name} is replaced, not copied[/dim]")
+        output.result(f"[dim]this segment was learned before: {name} is replaced, not copied[/dim]")
     elif item.outcome == "known":
-        console.print(f"[dim]this segment is already one of {skill.name}'s demonstrations: nothing to do[/dim]")
+        output.result(f"[dim]this segment is already one of {name}'s demonstrations: nothing to do[/dim]")
         return
     elif item.outcome == "refined":
         n = len(skill.provenance)
-        console.print(f"a further demonstration of {skill.name}: refined, now from {n} demonstrations")
+        output.result(f"a further demonstration of {name}: refined, now from {n} demonstrations")
         for lit in item.dropped:
-            console.print(f"  it no longer needs {escape(literal_words(lit, words))}  [dim]{escape(lit.pddl())}[/dim]")
+            output.result(f"  it no longer needs {said(literal_words(lit, words))}  [dim]{said(lit.pddl())}[/dim]")
     if item.differs:
-        console.print(f"[yellow]learned as a skill of its own[/yellow]: {escape(item.differs)}")
-    print_skill(console, skill, library, words)
+        output.result(f"[yellow]learned as a skill of its own[/yellow]: {said(item.differs)}")
+    print_skill(output, skill, library, words)
 
 
-def print_skill(console: Console, skill: Skill, library: Path, words: Mapping[str, str] | None = None) -> None:
-    """Prints a learned skill: words, PDDL, frame and files."""
+def print_skill(output: Output, skill: Skill, library: Path, words: Mapping[str, str] | None = None) -> None:
+    """Prints a learned skill: words, PDDL, frame (stdout) and the files written (stderr)."""
     source = skill.provenance[0]
-    console.print(
-        f"[bold]{skill.name}[/bold]  (segment {source.segment} of {source.log}, "
+    output.result(
+        f"[bold]{said(skill.name)}[/bold]  (segment {source.segment} of {said(source.log)}, "
         f"t = {source.t_start_s:.2f}..{source.t_stop_s:.2f} s)"
     )
     for line in describe(skill, words):
-        console.print(f"  {escape(line)}")
+        output.result(f"  {said(line)}")
     for i, frame in enumerate(skill.frames, start=1):
         part = f" (part {i} of {len(skill.frames)})" if len(skill.frames) > 1 else ""
-        console.print(f"  frame{part}: {frame.branch} — {frame.reason}")
+        output.result(f"  frame{part}: {said(frame.branch)} — {said(frame.reason)}")
         if frame.facts:
-            console.print(f"         because {' and '.join(frame.facts)}")
+            output.result(f"         because {said(' and '.join(frame.facts))}")
     for warning in skill.warnings:
-        console.print(f"  [yellow]note[/yellow]: {escape(warning)}")
+        output.result(f"  [yellow]note[/yellow]: {said(warning)}")
     for line in format_action(skill):
-        console.print(f"  [dim]{line}[/dim]")
-    console.print(f"  wrote {library / 'skills' / (skill.name + '.json')}, {skill.name}.drl; {library / 'domain.pddl'}")
+        output.result(f"  [dim]{said(line)}[/dim]")
+    record = said(library / "skills" / f"{skill.name}.json")
+    output.note(f"  wrote {record}, {said(skill.name)}.drl; {said(library / 'domain.pddl')}")

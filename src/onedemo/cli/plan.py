@@ -11,32 +11,54 @@ import argparse
 import sys
 from pathlib import Path
 
-from rich.console import Console
-from rich.markup import escape
-
-from onedemo.app.plan import plan_into_folder, step_words
+from onedemo.app.plan import plan_into_folder, plan_json, step_words
+from onedemo.cli.library_argument import add_library_arguments, library_of
+from onedemo.cli.output import Output, add_output_arguments, said
 from onedemo.planning.planners import DEFAULT_PLANNER, PLANNERS
 from onedemo.planning.session import DEFAULT_TIMEOUT_S
 
 
+def positive_seconds(text: str) -> float:
+    """A time limit: a finite number of seconds above zero."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, found {text!r}") from None
+    if not 0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a time limit above 0 s, found {text}")
+    return value
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declares the arguments of ``plan``."""
-    parser.add_argument("--library", required=True, type=Path, metavar="LIB", help="skill library folder")
+    add_library_arguments(parser)
     parser.add_argument("--init", required=True, type=Path, metavar="SCENE", help="initial scene (or log)")
     parser.add_argument("--goal", type=Path, metavar="SCENE", help="goal scene (or log)")
     parser.add_argument("--goal-facts", metavar="FACTS", help='goal as PDDL facts, e.g. "(is_stacked_on red green)"')
     parser.add_argument("--goal-all", action="store_true", help="keep the gripper's state in the goal too")
     parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
-    parser.add_argument("--planner", choices=sorted(PLANNERS), default=DEFAULT_PLANNER, help="planner to use")
-    parser.add_argument("--optimal", action="store_true", help="ask for a shortest plan")
-    parser.add_argument("--timeout-s", type=float, default=DEFAULT_TIMEOUT_S, metavar="S", help="planner time limit")
+    parser.add_argument(
+        "--planner",
+        choices=sorted(PLANNERS),
+        default=DEFAULT_PLANNER,
+        help="fast-downward: Fast Downward through unified-planning; fast-downward-driver: the same Fast Downward "
+        "through its own driver, quicker for many small tasks (what `onedemo study` uses); pyperplan: a pure "
+        "Python fallback",
+    )
+    parser.add_argument(
+        "--optimal", action="store_true", help="ask for a shortest plan (A* with LM-cut; default: lama-first)"
+    )
+    parser.add_argument(
+        "--timeout-s", type=positive_seconds, default=DEFAULT_TIMEOUT_S, metavar="S", help="planner time limit, seconds"
+    )
+    add_output_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     """Plans and writes the output folder."""
-    console = Console(highlight=False, soft_wrap=True)
-    report = plan_into_folder(
-        args.library,
+    output = Output.of(args)
+    outcome = plan_into_folder(
+        library_of(args),
         args.init,
         args.out,
         args.goal,
@@ -45,19 +67,33 @@ def run(args: argparse.Namespace) -> int:
         timeout_s=args.timeout_s,
         optimal=args.optimal,
         include_all=args.goal_all,
-    ).report
+    )
+    report = outcome.report
     for merge in report.assembly.merges:
-        console.print(f"merged {', '.join(merge.merged)} into {merge.kept} (same conditions up to renaming)")
+        output.note(f"merged {said(', '.join(merge.merged))} into {said(merge.kept)} (same conditions up to renaming)")
+    mode = "optimal, A* with LM-cut" if args.optimal else "satisficing, lama-first"
+    document = {
+        "status": report.status,
+        "reason": report.reason,
+        "planner": args.planner,
+        "optimal": args.optimal,
+        "folder": str(args.out),
+        "diagnosis": report.diagnosis.lines() if report.diagnosis else [],
+        "steps": [],
+    }
     if not report.is_solved:
-        print(f"no plan: {report.reason}", file=sys.stderr)
-        for line in report.diagnosis.lines()[1:] if report.diagnosis else []:
-            print(f"  {line}", file=sys.stderr)
-        console.print(f"wrote {escape(str(args.out))}/ (problem.pddl, diagnosis.txt, planner.log)")
+        output.document(document)
+        if not output.json:
+            print(f"no plan: {report.reason}", file=sys.stderr)
+            for line in report.diagnosis.lines()[1:] if report.diagnosis else []:
+                print(f"  {line}", file=sys.stderr)
+        output.note(f"wrote {said(args.out)}/ (problem.pddl, diagnosis.txt, planner.log)")
         return 1
+    output.document({**document, **plan_json(report)})
     skills = {s.name: s for s in report.assembly.skills}
     steps = report.result.steps
-    console.print(f"plan of {len(steps)} step(s) by {report.result.planner}, validated:")
+    output.result(f"plan of {len(steps)} step(s) by {said(report.result.planner)} ({mode}), validated:")
     for i, step in enumerate(steps, start=1):
-        console.print(f"  {i}. {escape(step_words(step, skills[step.skill]))}")
-    console.print(f"wrote {escape(str(args.out))}/ (plan.txt, plan.json, program.drl, program.script, problem.pddl)")
+        output.result(f"  {i}. {said(step_words(step, skills[step.skill]))}")
+    output.note(f"wrote {said(args.out)}/ (plan.txt, plan.json, program.drl, program.script, problem.pddl)")
     return 0

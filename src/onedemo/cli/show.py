@@ -8,11 +8,9 @@ them; a skill that needs more than another for the same effects says which one s
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from rich.console import Console
-from rich.markup import escape
-
+from onedemo.cli.library_argument import add_library_arguments, library_of
+from onedemo.cli.output import Output, add_output_arguments, said
 from onedemo.library import load_library
 from onedemo.planning.assembly import assemble
 from onedemo.scene.predicates import default_predicates
@@ -21,32 +19,38 @@ from onedemo.skill.explain import describe
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declares the arguments of ``show``."""
-    parser.add_argument("library", type=Path, metavar="LIB", help="skill library folder")
+    add_library_arguments(parser, positional=True)
+    add_output_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     """Prints every kept skill with the demonstrations it came from."""
-    console = Console(highlight=False, soft_wrap=True)
-    library = load_library(args.library)
+    output = Output.of(args)
+    path = library_of(args)
+    library = load_library(path)
     assembly = assemble(library.skills)
+    output.document({"library": str(path), "skills": [s.to_json() for s in library.skills]})
     words = {**default_predicates(close_to=True).words(), **library.predicates.words()}
     kept = len(assembly.skills)
-    console.print(f"{len(library.skills)} skill(s) in {escape(str(args.library))}, {kept} after merging duplicates")
+    output.result(f"{len(library.skills)} skill(s) in {said(path)}, {kept} after merging duplicates")
     for skill in assembly.skills:
         sources = ", ".join(
             f"{p.log} segment {p.segment} ({p.t_start_s:.2f}-{p.t_stop_s:.2f} s)" for p in skill.provenance
         )
         count = len(skill.provenance)
-        console.print(
-            f"[bold]{skill.name}[/bold]  ({skill.method} method, {count} demonstration{'s' if count > 1 else ''}) "
-            f"from {escape(sources)}"
+        output.result(
+            f"[bold]{said(skill.name)}[/bold]  ({skill.method} method, {count} demonstration{'s' if count > 1 else ''})"
+            f" from {said(sources)}"
         )
         merged = assembly.merged_into(skill.name)
         if merged:
-            console.print(f"  merges {', '.join(merged)} (the same conditions and effects up to parameter renaming)")
+            output.result(
+                f"  merges {said(', '.join(merged))} (the same conditions and effects up to parameter renaming)"
+            )
         for by in assembly.subsumers(skill.name):
-            console.print(f"  subsumed by {by} (same effects, fewer preconditions)")
+            output.result(f"  subsumed by {said(by)} (same effects, fewer preconditions)")
         for line in describe(skill, words):
-            console.print(f"  {escape(line)}")
-        console.print(f"  frame: {skill.frame.branch} ({skill.frame.var or 'world'}), {len(skill.waypoints)} waypoints")
+            output.result(f"  {said(line)}")
+        frames = " then ".join(f"{f.branch} ({f.var or 'world'})" for f in skill.frames)
+        output.result(f"  frame: {said(frames)}, {len(skill.waypoints)} waypoints")
     return 0

@@ -11,11 +11,9 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from rich.console import Console
-from rich.markup import escape
-
+from onedemo.cli.output import Output, add_output_arguments, said
 from onedemo.library import load_library
 
 if TYPE_CHECKING:  # MuJoCo is imported only when a simulation runs, so that other commands never need it
@@ -26,7 +24,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declares the arguments of ``simulate``."""
     parser.add_argument("folder", type=Path, metavar="DIR", help="output folder of `onedemo plan`")
     parser.add_argument(
-        "--library", type=Path, metavar="LIB", help="skill library (default: the conditions written in program.drl)"
+        "--library", type=Path, metavar="LIB", help="check the steps against this library (default: plan.json's)"
     )
     parser.add_argument("--no-images", action="store_true", help="do not render start.png and end.png")
     parser.add_argument(
@@ -34,6 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="re-measure each skill's frame objects in the cell before it runs (default: the program's poses)",
     )
+    add_output_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -41,37 +40,65 @@ def run(args: argparse.Namespace) -> int:
     from onedemo.app.simulate import simulate_folder
     from onedemo.sim.executor import ExecutorConfig
 
-    console = Console(highlight=False, soft_wrap=True)
+    output = Output.of(args)
     skills = load_library(args.library).skills if args.library is not None else None
     config = ExecutorConfig(live_frames=args.closed_loop)
+    loop = "closed loop (frames re-measured before each skill)" if args.closed_loop else "open loop (poses as planned)"
+    output.note(f"executing {said(args.folder)}/program.drl in the physics cell, {loop}")
     result = simulate_folder(args.folder, skills, config, images=not args.no_images)
-    print_result(console, result, args.folder)
+    output.document(result_json(result, args.closed_loop))
+    print_result(output, result, args.folder)
     return 0 if result.reached else 1
 
 
-def print_result(console: Console, result: SimulationResult, folder: Path) -> None:
-    """Prints the steps, the verdict and the written files."""
+def result_json(result: SimulationResult, closed_loop: bool) -> dict[str, Any]:
+    """The simulation as JSON: the verdict, each step with its failed checks, the unmet goal facts."""
+    execution = result.execution
+    return {
+        "goal_reached": result.reached,
+        "closed_loop": closed_loop,
+        "reason": execution.reason,
+        "failed_step": execution.failed_step,
+        "steps": [
+            {
+                "index": step.index,
+                "step": step.step,
+                "status": step.status.value,
+                "failed": [str(fact) for fact in step.failed],
+                "t_start_s": step.t_start_s,
+                "t_end_s": step.t_end_s,
+            }
+            for step in execution.steps
+        ],
+        "unmet": list(result.unmet),
+        "images": [p.name for p in result.images],
+        "sim_time_s": execution.sim_time_s,
+    }
+
+
+def print_result(output: Output, result: SimulationResult, folder: Path) -> None:
+    """Prints the steps and the verdict (stdout) and the written files (stderr)."""
     from onedemo.sim.executor import Status
 
     execution = result.execution
     for step in execution.steps:
         mark = "[green]ok[/green]" if step.status is Status.COMPLETED else f"[red]{step.status.value}[/red]"
-        console.print(f"  {step.index}. {escape(step.step)}  {mark}  (t = {step.t_start_s:.2f}..{step.t_end_s:.2f} s)")
+        output.result(f"  {step.index}. {said(step.step)}  {mark}  (t = {step.t_start_s:.2f}..{step.t_end_s:.2f} s)")
         for fact in step.failed:
-            console.print(f"     [red]{escape(str(fact))}[/red]")
-    console.print(
-        f"executed {len(execution.steps)} step(s): {escape(execution.reason)} "
+            output.result(f"     [red]{said(fact)}[/red]")
+    output.result(
+        f"executed {len(execution.steps)} step(s): {said(execution.reason)} "
         f"({execution.sim_time_s:.1f} s simulated in {execution.wall_time_s:.2f} s)"
     )
     if result.reached:
-        console.print(f"[bold green]goal reached[/bold green]: all {len(result.goal)} goal facts hold")
+        output.result(f"[bold green]goal reached[/bold green]: all {len(result.goal)} goal facts hold")
     else:
-        console.print(
+        output.result(
             f"[bold red]goal not reached[/bold red]: {len(result.unmet)} of {len(result.goal)} goal facts fail"
         )
         for unmet in result.unmet:
-            console.print(f"  [red]{escape(unmet)}[/red]")
+            output.result(f"  [red]{said(unmet)}[/red]")
     names = ["final.json", *(p.name for p in result.images)]
-    console.print(f"wrote {escape(str(folder))}/ ({', '.join(names)})")
+    output.note(f"wrote {said(folder)}/ ({', '.join(names)})")
     if result.note:
-        console.print(f"[yellow]no images[/yellow]: {escape(result.note)}")
+        output.note(f"[yellow]no images[/yellow]: {said(result.note)}")

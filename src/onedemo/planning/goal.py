@@ -14,7 +14,7 @@ import re
 from collections.abc import Mapping
 
 from onedemo.errors import GoalError
-from onedemo.names import pddl_name
+from onedemo.names import original_name, pddl_name
 from onedemo.planning.pddl import Domain
 from onedemo.planning.problem import Fact
 
@@ -90,7 +90,10 @@ def _literal(tree: Tree, domain: Domain, objects: Mapping[str, str], source: str
     for name, wanted in zip(names, signature, strict=True):
         if wanted not in domain.ancestors(objects[name]):
             raise GoalError(
-                source, 0, f"({label} …): expected an argument of type {wanted}, found {name} of type {objects[name]}"
+                source,
+                0,
+                f"({label} …): expected an argument of type {wanted}, "
+                f"found {original_name(name)!r} of type {objects[name]}",
             )
     return Fact(label, names)
 
@@ -106,7 +109,7 @@ def _object(arg: Tree, domain: Domain, objects: Mapping[str, str], source: str) 
         sanitised = pddl_name(text, domain.reserved)
         if sanitised in objects:
             return sanitised
-    known = ", ".join(sorted(objects))
+    known = ", ".join(sorted(original_name(o) for o in objects))
     raise GoalError(source, 0, f"expected an object of the init scene ({known}), found {text!r}")
 
 

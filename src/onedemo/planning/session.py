@@ -12,12 +12,13 @@ is a :class:`PlanReport`, data whatever the outcome.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from onedemo.errors import GoalError
 from onedemo.planning.assembly import Assembly, assemble
 from onedemo.planning.diagnose import Diagnosis, diagnose
 from onedemo.planning.goal import parse_goal_facts
+from onedemo.planning.goal_check import impossible_goal
 from onedemo.planning.grounding import holds
 from onedemo.planning.pddl import Domain, domain_from_skills
 from onedemo.planning.planners import DEFAULT_PLANNER, get_planner
@@ -56,6 +57,17 @@ class PlanReport:
     def is_solved(self) -> bool:
         """A plan was found and it validates."""
         return self.result.status == PlanStatus.SOLVED and self.validation is not None and self.validation.is_valid
+
+    @property
+    def status(self) -> str:
+        """``solved``, ``unsolvable``, ``timeout``, ``invalid_goal`` or ``error``, as the teach pendant's API says."""
+        if self.is_solved:
+            return "solved"
+        if self.result.status == PlanStatus.SOLVED:
+            return "error"
+        if self.result.status == PlanStatus.UNSOLVABLE_PROVEN:
+            return "unsolvable"
+        return str(self.result.status.value)
 
     @property
     def reason(self) -> str:
@@ -141,7 +153,16 @@ def plan_task(
         if validator == "replay":
             return result, replay_plan(task.domain, task.problem, result.steps), None
         return result, validate_plan(task.domain_pddl, task.problem_pddl, result.steps), None
-    return result, None, diagnose(task.domain, task.problem)
+    diagnosis: Diagnosis | None = diagnose(task.domain, task.problem)
+    if result.status != PlanStatus.UNSOLVABLE_PROVEN and diagnosis is not None and not diagnosis.unreachable:
+        diagnosis = None  # nothing proven out of reach: do not call a timeout or a crash a conflict
+    if result.status == PlanStatus.TIMEOUT:
+        result = replace(
+            result,
+            reason=f"no plan found within the time limit of {timeout_s:g} s; the task was not proven impossible "
+            "(give the planner more time with --timeout-s)",
+        )
+    return result, None, diagnosis
 
 
 def plan_scenes(
@@ -155,7 +176,16 @@ def plan_scenes(
     include_all: bool = False,
     predicates: PredicateSet | None = None,
 ) -> PlanReport:
-    """From a library's skills and two scenes to a validated plan, or the reason there is none."""
+    """From a library's skills and two scenes to a validated plan, or the reason there is none.
+
+    A goal that can never hold (:func:`onedemo.planning.goal_check.impossible_goal`) is answered before any
+    planner runs, with status ``invalid_goal``.
+    """
     task, assembly, init_network = build_task(skills, init, goal, goal_facts, include_all, predicates)
+    words = (predicates or default_predicates()).words()
+    impossible = impossible_goal(task, words)
+    if impossible is not None:
+        result = PlanResult(PlanStatus.INVALID_GOAL, (), planner, impossible)
+        return PlanReport(task, assembly, init_network, result, None, None)
     result, validation, diagnosis = plan_task(task, planner, timeout_s, optimal)
     return PlanReport(task, assembly, init_network, result, validation, diagnosis)

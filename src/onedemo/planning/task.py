@@ -2,7 +2,8 @@
 
 A :class:`PlanningTask` is what every planner receives: the models (for planners that compile the task
 first) and the exact PDDL text that is written to the output folder and validated. A :class:`PlanResult`
-is what every planner returns: a :class:`PlanStatus` — solved, proven unsolvable, timeout or error — with
+is what every planner returns: a :class:`PlanStatus` — solved, proven unsolvable, timeout or error (or a goal
+proven impossible before any planner ran) — with
 the plan's steps over PDDL names, a reason in words, the planner's log and the time it took. Outcomes are
 data: a planner never raises for "no plan".
 """
@@ -23,6 +24,7 @@ class PlanStatus(enum.Enum):
     SOLVED = "solved"
     UNSOLVABLE_PROVEN = "unsolvable_proven"
     TIMEOUT = "timeout"
+    INVALID_GOAL = "invalid_goal"
     ERROR = "error"
 
 
