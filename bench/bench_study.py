@@ -5,9 +5,10 @@
    and, as the reference in the same run, by Fast Downward's own driver script in a subprocess (one Python
    start for the driver and one for the translator per task), both A* with LM-cut. The table gives the mean
    time per task and the ratio; the plans must agree in length.
-2. **The whole study** (``--full``): ``run_campaign(8, seed 0, jobs 2)`` with the wall time of every stage.
+2. **The whole study** (``--full``): ``run_campaign(8, seed 0, jobs 2)`` with the wall time of every stage,
+   its workers started by ``--start-method`` (``fork`` by default, or ``spawn``).
 
-Run: ``.venv/bin/python bench/bench_study.py [--volunteers 3] [--full]``.
+Run: ``.venv/bin/python bench/bench_study.py [--volunteers 3] [--full [--start-method spawn]]``.
 """
 
 from __future__ import annotations
@@ -22,7 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from onedemo.app.campaign import _demonstrate_job, run_campaign
+from onedemo.app.campaign import START_METHODS, run_campaign
+from onedemo.app.campaign.demonstration import VolunteerJob, demonstrate_and_learn
 from onedemo.planning.assembly import assemble
 from onedemo.planning.planners import get_planner
 from onedemo.planning.session import assembled_domain, task_between
@@ -41,8 +43,8 @@ def campaign_tasks(n: int, folder: Path) -> list[PlanningTask]:
     networks = [scene_network(s, default_predicates()) for s in scenes]
     tasks = []
     for person in volunteers:
-        _, skills, _ = _demonstrate_job((person, folder, 0, (VARIANTS[0],)))
-        assembly = assemble(skills[VARIANTS[0].name])
+        learnt = demonstrate_and_learn(VolunteerJob(person, folder, 0, (VARIANTS[0],)))
+        assembly = assemble(learnt.skills[VARIANTS[0].name])
         domain = assembled_domain(assembly, networks[0], default_predicates())
         tasks += [
             task_between(domain, networks[i], networks[j], scenes[j].source)
@@ -73,6 +75,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--volunteers", type=int, default=3)
     parser.add_argument("--full", action="store_true", help="also run the whole study (about 4 minutes)")
+    parser.add_argument("--start-method", choices=START_METHODS, default="fork", help="workers of the whole study")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="bench-study-") as tmp:
         tasks = campaign_tasks(args.volunteers, Path(tmp))
@@ -94,13 +97,16 @@ def main() -> None:
         print(f"speed-up: {script / in_process:.1f}x")
         if args.full:
             start = time.perf_counter()
-            result = run_campaign(8, 0, Path(tmp) / "logs", jobs=2)
+            result = run_campaign(8, 0, Path(tmp) / "logs", jobs=2, start_method=args.start_method)
             total = time.perf_counter() - start
             print("| stage | s |")
             print("|---|---|")
             for stage, seconds in result.seconds.items():
                 print(f"| {stage} | {seconds:.0f} |")
-            print(f"| whole study (8 volunteers, 448 problems, {len(result.variants)} variants) | {total:.0f} |")
+            print(
+                f"| whole study (8 volunteers, 448 problems, {len(result.variants)} variants, "
+                f"{args.start_method}) | {total:.0f} |"
+            )
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """An immutable mapping that pickles: the read-only view every value object holds its mappings in.
 
 :class:`FrozenMap` copies what it is given into a private dict and offers only the reading half of the mapping
-protocol, like :class:`types.FrozenMap`, but it also pickles (so values cross process boundaries, as the
+protocol, like :class:`types.MappingProxyType`, but it also pickles (so values cross process boundaries, as the
 study's workers under the ``spawn`` start method need) and compares equal to any mapping with the same items.
 """
 

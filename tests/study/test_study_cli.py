@@ -4,7 +4,7 @@ from pathlib import Path
 import pytest
 
 from onedemo.cli import main
-from onedemo.study.report import format_markdown
+from onedemo.study.markdown import format_markdown
 
 
 @pytest.mark.slow

@@ -6,7 +6,9 @@ parent) and ``spawn`` (fresh interpreters that import onedemo). Nothing is share
 :func:`run_jobs` maps a function over a stage's jobs and returns the results in the order of the jobs, whatever
 order the workers finish in, so a campaign's result depends neither on the number of workers nor on the start
 method. One pool serves every stage of a campaign, so spawned workers import the pipeline once. With one job
-(``jobs=1``) the work runs in this process.
+(``jobs=1``) the work runs in this process. Under ``spawn`` a worker imports the parent's main script, so a
+script that runs a campaign must keep its work under ``if __name__ == "__main__":`` (``onedemo`` and
+``python -m onedemo`` do).
 """
 
 from __future__ import annotations
