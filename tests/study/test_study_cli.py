@@ -18,7 +18,7 @@ def test_a_quick_study_writes_a_consistent_report(tmp_path: Path, capsys: pytest
             "--volunteers",
             "3",
             "--variants",
-            "paper,split",
+            "default,paper,split",
             "--jobs",
             "1",
             "--planner",
@@ -33,7 +33,12 @@ def test_a_quick_study_writes_a_consistent_report(tmp_path: Path, capsys: pytest
         assert 0.0 <= overall[key] <= 1.0
     assert overall["execution_success"] <= overall["plan_valid"] <= overall["planning_success"]
     assert [d["volunteer"] for d in report["domains"]] == [1, 2, 3]
-    assert set(report["ablations"]) == {"paper", "split"}
+    assert set(report["ablations"]) == {"default", "paper", "split"}
+    assert overall["method"] == "default"  # the headline is the default method; the paper's rules an ablation
+    # the default method's targets: every plan it finds is valid and executes, and it plans up to the ceiling
+    assert overall["planning_success"] == pytest.approx(overall["ceiling"])
+    assert overall["plan_valid"] == overall["planning_success"]
+    assert overall["execution_success_closed_loop"] == overall["planning_success"]
     assert len(report["failures"]) == round(overall["problems"] * (1 - overall["execution_success"]))
     for failure in report["failures"]:
         assert failure["reason"], failure  # every counted failure is explained

@@ -4,7 +4,7 @@ Runs the campaign, :func:`onedemo.app.campaign.run_campaign`, with a progress ba
 and the ablations, and writes ``DIR/report.json``, ``DIR/report.md``, ``DIR/volunteers.png``,
 ``DIR/ablations.png`` and the volunteers' logs under ``DIR/logs``. ``--quick`` runs 3 volunteers and three of
 the variants. ``--start-method`` chooses how the ``--jobs`` worker processes start (``fork`` or ``spawn``);
-the report is the same either way.
+the report is the same either way. Progress and timings go to stderr; ``--json`` prints ``report.json`` on stdout.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from onedemo.app.campaign.pool import START_METHODS
+from onedemo.cli.output import Output, add_output_arguments
 from onedemo.errors import InputError
 from onedemo.planning.planners import PLANNERS
 from onedemo.study.results import QUICK_VARIANTS, STUDY_PLANNER, VARIANTS
@@ -47,6 +48,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--variants", default=None, metavar="A,B", help="variants to run: " + ", ".join(v.name for v in VARIANTS)
     )
+    add_output_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -63,14 +65,18 @@ def run(args: argparse.Namespace) -> int:
         unknown = sorted(set(variants) - {v.name for v in VARIANTS})
         if unknown:
             raise InputError("--variants", 0, f"expected variants among {[v.name for v in VARIANTS]}, found {unknown}")
+    output = Output.of(args)
     console = Console(highlight=False, width=None if sys.stdout.isatty() else 132)
+    chatter = Console(highlight=False, file=sys.stderr, quiet=output.quiet)
+    mode = "satisficing, lama-first" if args.satisficing else "optimal, A* with LM-cut"
+    chatter.print(f"planner: {args.planner} ({mode}); `onedemo plan` defaults to fast-downward, satisficing")
     started = time.perf_counter()
     with Progress(
         TextColumn("{task.description:<22}"),
         BarColumn(),
         MofNCompleteColumn(),
         TimeElapsedColumn(),
-        console=console,
+        console=chatter,
         transient=False,
     ) as progress:
 
@@ -90,10 +96,12 @@ def run(args: argparse.Namespace) -> int:
             start_method=args.start_method,
         )
     report = write_report(result, args.out)
-    print_report(console, report)
+    output.document(report)
+    if not output.json:
+        print_report(console, report)
     stages = ", ".join(f"{name} {seconds:.0f} s" for name, seconds in result.seconds.items())
-    console.print(f"stages: {stages}")
-    console.print(f"study done in {time.perf_counter() - started:.0f} s; report in {args.out / 'report.md'}")
+    chatter.print(f"stages: {stages}")
+    chatter.print(f"study done in {time.perf_counter() - started:.0f} s; report in {args.out / 'report.md'}")
     return 0
 
 

@@ -53,9 +53,9 @@ def _headline(report: Mapping[str, Any]) -> list[str]:
         f"{len(report['domains'])} simulated volunteers, {o['problems']} problems (every domain against every "
         f"init/goal pair of arrangements). Method: {o['method']}. Planner: {o['planner']}.",
         "",
-        f"- planning success: **{o['planning_success']:.1%}** (the paper: 93.5 %; the most these domains could "
-        f"plan on these arrangements: {o['ceiling']:.1%}; on any {len(report['domains'])} distinct arrangements of "
-        f"the cell: {o['best_case']:.1%})",
+        f"- planned / ceiling: **{o['planning_success']:.1%} / {o['ceiling']:.1%}** (the paper: 93.5 %, beyond the "
+        f"{o['best_case']:.1%} that domains of these kinds can plan on any {len(report['domains'])} distinct "
+        "arrangements of the cell, because a domain without unstacking cannot swap cubes standing alone)",
         f"- plan valid in the independent reference model: **{o['plan_valid']:.1%}**",
         "- execution success in the physics cell, open loop (the program as written): "
         f"**{o['execution_success']:.1%}**",

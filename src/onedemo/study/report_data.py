@@ -1,11 +1,12 @@
 """The campaign's report as data: the JSON-able ``report.json`` built from a :class:`CampaignResult`.
 
 Rates are fractions in [0, 1] of all problems posed to a domain (``plan_valid`` and ``execution_success`` as
-fractions of all problems too, not of the solved ones). The headline ("overall") is the paper's method; the
-other variants are the ablations. A failure is explained by the domain (volunteer), the problem (init and
-goal arrangement), and the reason: the missing-skill diagnosis when no plan was found, the reference model's
-objection when the plan is invalid, or the step and fact at which execution failed. Execution is measured
-open loop (the program as written) and closed loop (each skill's frames re-measured before it runs).
+fractions of all problems too, not of the solved ones). The headline ("overall") is onedemo's default method;
+the paper's rules and the other variants are the ablations. A failure is explained by the domain (volunteer),
+the problem (init and goal arrangement), and the reason: the missing-skill diagnosis when no plan was found,
+the reference model's objection when the plan is invalid, or the step and fact at which execution failed.
+Execution is measured open loop (the program as written) and closed loop (each skill's frames re-measured
+before it runs).
 
 Each domain also gets its *ceiling* (:mod:`onedemo.study.ceiling`): the fraction of its problems the
 reference model can solve with the kinds of action its skills provide, the most any planner could find with
@@ -27,7 +28,7 @@ from onedemo.study.reference import KINDS, classify
 from onedemo.study.results import VARIANTS, CampaignResult, Demonstration, Outcome
 
 MEASURES = ("planning_success", "plan_valid", "execution_success", "execution_success_closed_loop")
-HEADLINE = "paper"
+HEADLINE = "default"
 
 
 def rates(outcomes: Sequence[Outcome]) -> dict[str, Any]:
@@ -175,7 +176,7 @@ def _stage(outcome: Outcome) -> str:
 
 def _non_atomic(by_variant: dict[str, list[Outcome]]) -> dict[str, Any]:
     out: dict[str, Any] = {}
-    for name in ("paper", "split"):
+    for name in ("default", "paper", "split"):
         outcomes = [o for o in by_variant.get(name, []) if o.planned]
         with_moves = [o for o in outcomes if o.move_steps]
         out[name] = {

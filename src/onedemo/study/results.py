@@ -14,7 +14,7 @@ from typing import Any
 
 from onedemo.frozen import FrozenMap
 from onedemo.scene.predicates import PredicateSet, default_predicates
-from onedemo.skill.conditions import PAPER, Method
+from onedemo.skill.conditions import DEFAULT, PAPER, Method
 from onedemo.skill.model import Skill
 from onedemo.study.volunteers import Volunteer
 
@@ -33,6 +33,13 @@ class Variant:
 
 VARIANTS = (
     Variant(
+        "default",
+        "onedemo's default: the paper's rules, the gripper always a node of interest, a pick-and-place stored "
+        "piecewise, further demonstrations refining a skill",
+        DEFAULT,
+        closed_loop=True,
+    ),
+    Variant(
         "paper",
         "the paper's method: effects Π+ and Π−, preconditions Π− ∪ ε_NoI(Π=), the Fig. 5 tree",
         closed_loop=True,
@@ -46,7 +53,7 @@ VARIANTS = (
     Variant("frame_nearest", "frame = nearest object within 0.4 m, else the world (PR2 PbD)", Method(frame="nearest")),
     Variant("no_hysteresis", "no hysteresis: exit thresholds equal to enter thresholds", hysteresis=False),
 )
-QUICK_VARIANTS = ("paper", "split", "frame_nearest")
+QUICK_VARIANTS = ("default", "paper", "split", "frame_nearest")
 STUDY_PLANNER = "fast-downward-driver"
 """Fast Downward by its own driver: the campaign's 1000+ small tasks would spend most of their time in
 unified-planning's PDDL reader otherwise (every found plan is still validated by unified-planning)."""
