@@ -11,6 +11,7 @@ angles, survives a round trip: compare rotations as matrices.
 from __future__ import annotations
 
 import math
+import sys
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -108,6 +109,10 @@ def _first_nonzero(values: FloatArray) -> float:
     return 0.0
 
 
+MAX_COORDINATE_M = 1000.0
+"""No cell is a kilometre wide: a position beyond this is a mistake (and would make the physics unstable)."""
+
+
 def check_pose(values: object) -> Pose | str:
     """Validates a raw pose value.
 
@@ -121,8 +126,10 @@ def check_pose(values: object) -> Pose | str:
         return f"expected a pose of 7 numbers [x, y, z, qx, qy, qz, qw], found {_short(values)}"
     if not all(isinstance(v, int | float) and not isinstance(v, bool) for v in values):
         return f"expected a pose of 7 numbers, found {_short(values)}"
-    if not all(math.isfinite(v) for v in values):
+    if not all(abs(v) <= sys.float_info.max and math.isfinite(v) for v in values):  # a huge int overflows isfinite
         return f"expected 7 finite numbers, found {_short(values)}"
+    if any(abs(v) > MAX_COORDINATE_M for v in values[:3]):
+        return f"expected a position within {MAX_COORDINATE_M:g} m of the origin, found {_short(values)}"
     norm = math.sqrt(sum(v * v for v in values[3:]))
     if abs(norm - 1.0) > QUATERNION_TOLERANCE:
         return f"expected a unit quaternion, found one of norm {norm:.3f}"

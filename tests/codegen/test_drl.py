@@ -35,8 +35,8 @@ def test_a_stack_moves_in_the_lower_cubes_frame_and_opens_after_reaching_it(skil
     lines = drl_function(stack).splitlines()
     body = [line.strip() for line in lines if not line.strip().startswith("#")]
     assert body[0] == "def stack_cube_on_cube(gripper, cube1, cube2):"
-    assert body[1] == "user = set_user_cart_coord(cube2, ref=DR_WORLD)"
-    assert all(line.endswith("ref=user)") for line in body[2:] if line.startswith("movel"))
+    assert body[1] == "overwrite_user_cart_coord(frame_id_1, cube2, ref=DR_WORLD)"
+    assert all(line.endswith("ref=frame_id_1)") for line in body[2:] if line.startswith("movel"))
     assert body.index("gripper_open()") == len(body) - 2  # open at the release pose, then retreat
 
 
@@ -59,3 +59,38 @@ def test_gripper_channels_are_configurable() -> None:
 def test_numbers_never_print_negative_zero() -> None:
     assert format_number(-0.0001) == "0.000"
     assert format_number(-1.5) == "-1.500"
+
+
+def test_a_move_replays_the_demonstrated_speed_capped_by_the_cell(skills: list[Skill]) -> None:
+    import dataclasses
+
+    from onedemo.codegen.cell import MotionLimits
+    from onedemo.codegen.speeds import move_speeds
+    from onedemo.geometry import Pose
+
+    pick = next(s for s in skills if s.name == "pick_cube_from_spot")
+    w = pick.waypoints
+    moved = [
+        dataclasses.replace(w[0], t_s=0.0, gripper2world=Pose((0.4, 0.0, 0.2))),
+        dataclasses.replace(w[1], t_s=2.0, gripper2world=Pose((0.4, 0.0, 0.1))),  # 0.1 m in 2 s
+        dataclasses.replace(w[2], t_s=2.5, gripper2world=Pose((0.4, 0.0, 0.1))),  # standing still: the mean
+    ]
+    speeds = move_speeds(dataclasses.replace(pick, waypoints=tuple(moved)), MotionLimits())
+    assert [s.linear_m_s for s in speeds] == [0.04, 0.05, 0.04]
+    capped = move_speeds(dataclasses.replace(pick, waypoints=tuple(moved)), MotionLimits(linear_speed_m_s=0.045))
+    assert [s.linear_m_s for s in capped] == [0.04, 0.045, 0.04]
+
+
+def test_a_record_that_cannot_become_code_is_one_error_not_a_traceback(skills: list[Skill]) -> None:
+    import dataclasses
+
+    from onedemo.codegen.text import GeneratedProgramError
+    from onedemo.geometry import Pose
+
+    pick = next(s for s in skills if s.name == "pick_cube_from_spot")
+    nan = dataclasses.replace(pick.waypoints[0], gripper2frame=Pose((float("nan"), 0.0, 0.1)))
+    with pytest.raises(GeneratedProgramError, match="expected a finite number in generated code, found nan"):
+        drl_function(dataclasses.replace(pick, waypoints=(nan, *pick.waypoints[1:])))
+    clash = dataclasses.replace(pick.parameters[1], var="frame_id_1")
+    with pytest.raises(GeneratedProgramError, match="expected parameters other than the frame names"):
+        drl_function(dataclasses.replace(pick, parameters=(pick.parameters[0], clash, *pick.parameters[2:])))

@@ -59,9 +59,9 @@ def test_reserved_words_get_an_underscore() -> None:
     assert ur_identifier("end") == "end_" and ur_identifier("cube") == "cube"
 
 
-def test_program_uses_set_digital_out_and_balances_def_and_end(program: Program) -> None:
+def test_program_uses_set_standard_digital_out_and_balances_def_and_end(program: Program) -> None:
     text = format_urscript_program(program)
-    assert "set_digital_out(1, True)" in text
+    assert "set_standard_digital_out(1, True)" in text and "set_digital_out(" not in text
     defs = len(re.findall(r"^\s*def ", text, re.M))
     ends = len(re.findall(r"^\s*end$", text, re.M))
     assert defs == ends == 1 + 2 + 2  # program, helpers, two skills

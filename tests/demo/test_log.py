@@ -1,3 +1,4 @@
+import hashlib
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -6,7 +7,10 @@ import pytest
 
 from onedemo.cli import main
 from onedemo.demo.log import format_log, read_log, write_log
+from onedemo.demo.segment import segments_of_file
 from onedemo.errors import LogError
+from onedemo.scene import codec
+from onedemo.scene.model import Observation
 
 HEADER = {
     "format": "onedemo-demo",
@@ -206,3 +210,66 @@ def test_written_files_get_the_usual_permissions(paper_log: Path, tmp_path: Path
     mask = os.umask(0)
     os.umask(mask)
     assert stat.S_IMODE(copy.stat().st_mode) == 0o666 & ~mask
+
+
+# --- the one-pass reader: the same records, lines, hash and errors as reading the whole file -----------------
+
+
+@pytest.mark.parametrize("case", sorted(BAD_CASES))
+def test_segmenting_a_file_in_one_pass_gives_the_errors_of_read_log(case: str, tmp_path: Path) -> None:
+    mutate, message = BAD_CASES[case]
+    rows = good_rows()
+    mutate(rows)
+    path = write_lines(tmp_path / f"{case}.jsonl", rows)
+    with pytest.raises(LogError) as caught:
+        segments_of_file(path)
+    assert str(caught.value).startswith(f"{path}:{message}")
+
+
+def test_invalid_utf8_anywhere_wins_over_an_earlier_malformed_line(tmp_path: Path) -> None:
+    path = tmp_path / "x.jsonl"
+    rows = good_rows()
+    rows[1] = '{"t": 0.0, "poses": '
+    path.write_bytes(write_lines(path, rows).read_bytes() + b'{"t": 0.5, "x": "\xff"}\n')
+    for read in (read_log, segments_of_file):
+        with pytest.raises(LogError, match=r"x\.jsonl:8: expected UTF-8 text, found invalid bytes"):
+            read(path)
+
+
+def test_a_nul_byte_at_the_end_wins_over_invalid_utf8_before_it(tmp_path: Path) -> None:
+    path = tmp_path / "x.jsonl"
+    path.write_bytes(write_lines(path, good_rows()).read_bytes() + b"\xff\n" * 3 + b"\x00")
+    for read in (read_log, segments_of_file):
+        with pytest.raises(LogError, match=r"x\.jsonl:0: expected a UTF-8 text file, found binary data"):
+            read(path)
+
+
+def test_chunk_boundaries_change_nothing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, paper_log: Path) -> None:
+    text = paper_log.read_text(encoding="utf-8").replace("\n", "\r\n", 40)  # line ends of both kinds
+    text = text.replace('"yellow"', '"yëllow"')  # two-byte characters, cut in half by small chunks
+    path = tmp_path / "crlf.jsonl"
+    path.write_bytes(b"\xef\xbb\xbf" + text.encode("utf-8") + b"\n\n")
+    whole = read_log(path)
+    for size in (1, 2, 7, 64):
+        monkeypatch.setattr(codec, "CHUNK_BYTES", size)
+        again = read_log(path)
+        assert (again.header, again.records, again.lines, again.sha256) == (
+            whole.header,
+            whole.records,
+            whole.lines,
+            whole.sha256,
+        )
+    assert whole.sha256 == hashlib.sha256(path.read_bytes()).hexdigest()
+    assert len(whole.frames) == len(read_log(paper_log).frames)
+
+
+def test_a_pose_given_again_is_validated_once_and_read_the_same(tmp_path: Path) -> None:
+    rows = good_rows()
+    rows[3] = frame(0.2, poses={"yellow": [0.4, -0.0, 0.025, 0, 0, 0, 1]})
+    again = {"gripper": [0.3, 0, 0.25, 1, 0, 0, 0], "yellow": [0.4, 0.0, 0.025, 0.0, 0, 0, 1.0]}
+    rows[5] = frame(0.3, poses=again, gripper_closed=True)
+    log = read_log(write_lines(tmp_path / "x.jsonl", rows))
+    first, second, third = (r for r in log.records if isinstance(r, Observation))
+    assert str(second.poses["yellow"].position[1]) == "-0.0"  # -0.0 is not taken for 0.0
+    assert str(third.poses["yellow"].position[1]) == "0.0"
+    assert first.poses["gripper"] is third.poses["gripper"]

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from onedemo.app.learn import save_skills
-from onedemo.cli import show
+from onedemo.cli import main
 from onedemo.demo.log import read_log
 from onedemo.demo.segment import segments
 from onedemo.planning.assembly import assemble, canonical
@@ -33,6 +32,8 @@ def _renamed(skill: Skill, mapping: dict[str, str], name: str) -> Skill:
         preconditions=tuple(lit(x) for x in skill.preconditions),
         effects=tuple(lit(x) for x in skill.effects),
         inequalities=tuple((mapping[b], mapping[a]) for a, b in skill.inequalities),
+        frame=replace(skill.frame, var=mapping[skill.frame.var] if skill.frame.var else None),
+        moved=tuple(replace(m, var=mapping[m.var]) for m in skill.moved),
         provenance=tuple(replace(p, segment=p.segment + 10) for p in skill.provenance),
     )
 
@@ -81,7 +82,7 @@ def test_show_says_which_demonstrations_each_kept_skill_came_from(
     stack = next(s for s in skills if s.name == "stack_cube_on_cube")
     twin = _renamed(stack, {"gripper": "g", "cube1": "top", "cube2": "bottom"}, "stack_cube_on_cube_2")
     save_skills(tmp_path / "lib", [*skills, twin])
-    assert show.run(argparse.Namespace(library=tmp_path / "lib")) == 0
+    assert main(["show", str(tmp_path / "lib")]) == 0
     out = capsys.readouterr().out
     assert "5 skill(s)" in out and "4 after merging duplicates" in out
     assert "merges stack_cube_on_cube_2" in out

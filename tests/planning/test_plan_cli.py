@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from onedemo.app.learn import learn_into_library
+from onedemo.cli import error_line
 from onedemo.cli import plan as plan_command
 from onedemo.demo.log import write_log
 from onedemo.demo.synthetic import KinematicTeacher
@@ -32,7 +33,7 @@ def main(argv: list[str]) -> int:
     try:
         return plan_command.run(parser.parse_args(argv[1:]))
     except InputError as err:
-        print(f"error: {err}", file=sys.stderr)
+        print(f"error: {error_line(err)}", file=sys.stderr)
         return 2
 
 
@@ -98,11 +99,11 @@ def test_goal_facts_are_checked_against_the_domain(tmp_path: Path, capsys: pytes
     assert main([*base, "--goal-facts", "(is_stacked_on red green)"]) == 0
     assert (tmp_path / "o" / "plan.txt").read_text().splitlines()[-1] == "(stack_cube_on_cube o-gripper red green)"
     assert main([*base, "--goal-facts", "(is_on red green)"]) == 2
-    assert "error: --goal-facts:0: expected a predicate of the domain" in capsys.readouterr().err
+    assert "error: --goal-facts: expected a predicate of the domain" in capsys.readouterr().err
     assert main([*base, "--goal-facts", "(is_stacked_on red blue)"]) == 2
     assert "found 'blue'" in capsys.readouterr().err
     assert main([*base, "--goal-facts", "(is_stacked_on red spot_1)"]) == 2
-    assert "expected an argument of type item, found spot_1 of type spot" in capsys.readouterr().err
+    assert "expected an argument of type item, found 'spot_1' of type spot" in capsys.readouterr().err
     assert main([*base, "--goal-facts", "(and (not (is_occupying_spot red spot_2)) (is_holding gripper red))"]) == 0
 
 

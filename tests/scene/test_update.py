@@ -181,3 +181,73 @@ def test_thresholds_are_configurable() -> None:
     looser = default_predicates().with_thresholds("is_holding", 1, enter=0.035, exit=0.05)
     net = update(initial_network(header), Observation(0.0, FrozenMap(far), True), header, looser)
     assert net.holds("is_holding", "g", "a")
+
+
+def crowded_scene(rng: np.random.Generator, n: int) -> tuple[Header, dict[str, Pose]]:
+    """``n`` objects packed on a table about 0.6 m wide, so that many pairs are near and most are far."""
+    header, poses = random_scene(rng, n)
+    spread = {
+        name: Pose.from_list([*rng.uniform(0.0, 0.6, 2), pose.position[2], *pose.quaternion])
+        for name, pose in poses.items()
+    }
+    return header, spread
+
+
+def test_vectorised_and_naive_evaluators_agree_on_random_scenes_of_100_objects() -> None:
+    rng = np.random.default_rng(12)
+    predicates = default_predicates(close_to=True)
+    for trial in range(2):
+        header, poses = crowded_scene(rng, 100)
+        vec, naive = initial_network(header), initial_network(header)
+        for k in range(3):
+            moved = {
+                n: Pose.from_list([*np.add(p.position, rng.normal(0, 0.01, 3)), *p.quaternion])
+                for n, p in poses.items()
+                if rng.random() < 0.7  # some nodes keep their pose object: their rows are reused
+            }
+            obs = Observation(k / 30, FrozenMap(moved), bool(rng.random() < 0.5))
+            vec = update(vec, obs, header, predicates, "vector")
+            naive = update(naive, obs, header, predicates, "naive")
+            assert vec.facts == naive.facts, f"trial {trial}, frame {k}"
+
+
+def test_a_still_scene_repeated_keeps_agreeing_with_the_naive_evaluator() -> None:
+    rng = np.random.default_rng(13)
+    predicates = default_predicates(close_to=True)
+    for trial in range(20):
+        header, poses = random_scene(rng, int(rng.integers(2, 12)))
+        vec, naive = initial_network(header), initial_network(header)
+        for k in range(6):
+            if k % 3 == 0:  # a new pose now and then, then the same pose objects again (hysteresis settles)
+                poses = {
+                    n: Pose.from_list([*np.add(p.position, rng.normal(0, 0.01, 3)), *p.quaternion])
+                    for n, p in poses.items()
+                }
+            obs = Observation(k / 30, FrozenMap(poses), k >= 3)
+            vec = update(vec, obs, header, predicates, "vector")
+            naive = update(naive, obs, header, predicates, "naive")
+            assert vec.facts == naive.facts, f"trial {trial}, frame {k}"
+            assert vec.t_s == k / 30
+
+
+def test_a_network_given_as_triplets_updates_as_the_one_update_made() -> None:
+    from dataclasses import replace
+
+    rng = np.random.default_rng(14)
+    predicates = default_predicates(close_to=True)
+    for _ in range(10):
+        header, poses = random_scene(rng, 8)
+        made = update(initial_network(header), Observation(0.0, FrozenMap(poses), True), header, predicates)
+        given = replace(made, facts=frozenset(made.facts))  # no arrays: the update rebuilds them from the triplets
+        nudged = {n: p.translated(*rng.normal(0, 0.01, 3)) for n, p in poses.items()}
+        obs = Observation(0.1, FrozenMap(nudged), True)
+        assert update(made, obs, header, predicates).facts == update(given, obs, header, predicates).facts
+
+
+def test_new_nodes_keep_the_facts_of_the_others_through_the_update() -> None:
+    header = cell("a", "b")
+    net = observe(header, {"g": at(0.4, 0, 0.025), "a": at(0.4, 0.0, 0.025)}, closed=True)
+    assert net.holds("is_holding", "g", "a")
+    net = observe(header, {"g": at(0.4, 0, 0.055), "b": at(0.4, 0.2, 0.025)}, closed=True, network=net)
+    assert net.holds("is_holding", "g", "a")  # within exit, held before: the matrix moved to the new layout
+    assert net.holds("is_occupying_spot", "b", "s2")

@@ -162,3 +162,34 @@ def test_a_plan_json_step_without_its_contract_is_refused_with_the_field(
     err = capsys.readouterr().err
     assert "plan.json:0: field 'steps[0].contract': expected the step's contract" in err
     assert main(["simulate", str(folder), "--no-images", "--library", str(plan_dir.parent / "lib")]) == 0
+
+
+def test_a_cell_file_sets_the_gripper_wiring_and_simulate_drives_the_cell_by_it(
+    plan_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from importlib.resources import files
+
+    text = (files("onedemo") / "data" / "cell.yaml").read_text()
+    wired = text.replace("close: {output: 1, active: high}", "close: {output: 5, active: low}")
+    (tmp_path / "cell.yaml").write_text(wired)
+    root = plan_dir.parent
+    args = [
+        "plan",
+        "--library",
+        str(root / "lib"),
+        "--init",
+        str(root / "init.json"),
+        "--goal",
+        str(root / "goal.json"),
+    ]
+    assert main([*args, "--out", str(tmp_path / "out"), "--cell", str(tmp_path / "cell.yaml")]) == 0
+    program = (tmp_path / "out" / "program.drl").read_text()
+    assert "set_digital_output(5, 0)" in program  # active low: closing drives output 5 low
+    assert (tmp_path / "out" / "cell.yaml").read_text() == wired
+    assert main(["simulate", str(tmp_path / "out"), "--no-images"]) == 0
+    capsys.readouterr()
+    (tmp_path / "bad.yaml").write_text(text.replace("output: 1", "output: 99"))
+    assert main([*args, "--out", str(tmp_path / "out2"), "--cell", str(tmp_path / "bad.yaml")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {tmp_path / 'bad.yaml'}:") and "field 'gripper.close.output'" in err
+    assert len(err.splitlines()) == 1

@@ -39,4 +39,4 @@ def test_live_recording_without_a_gui_is_one_clear_error(
     assert main([*args, "--out", str(tmp_path / "log.jsonl")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
-    assert err[0].startswith("error: --device 0:0: expected an OpenCV with GUI support")
+    assert err[0].startswith("error: --device 0: expected an OpenCV with GUI support")

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from onedemo.app.learn import save_skills
-from onedemo.app.plan import write_plan_folder
+from onedemo.app.plan import CellFile, write_plan_folder
 from onedemo.jsonfile import write_atomic
 from onedemo.library import Library
 from onedemo.planning.pddl import format_action
@@ -103,12 +103,12 @@ def teach(out: Path, seed: int, camera: bool = False) -> Taught:
     return Taught(taught.skills, log, taught)
 
 
-def learn(out: Path, skills: Sequence[Skill]) -> Library:
-    """Stage 2: the skills written as the library ``out/library``."""
-    return save_skills(out / "library", skills)
+def learn(out: Path, skills: Sequence[Skill], cell: CellFile | None = None) -> Library:
+    """Stage 2: the skills written as the library ``out/library`` (DRL files for ``cell``)."""
+    return save_skills(out / "library", skills, cell=cell.config if cell is not None else None)
 
 
-def plan_tower(out: Path, library: Library, camera: bool = False) -> TowerPlan:
+def plan_tower(out: Path, library: Library, camera: bool = False, cell: CellFile | None = None) -> TowerPlan:
     """Stage 3: plan the reversed tower onto spot_3 into ``out/plan`` (scenes in ``out/init.json``, ``goal.json``)."""
     from onedemo.app.scenarios import scene_of, tower_poses
 
@@ -121,7 +121,7 @@ def plan_tower(out: Path, library: Library, camera: bool = False) -> TowerPlan:
     write_scene(out / "goal.json", goal)
     report = plan_scenes(library.skills, init, goal)
     folder = out / "plan"
-    write_plan_folder(folder, report, init, goal)
+    write_plan_folder(folder, report, init, goal, cell=cell)
     return TowerPlan(report, folder, init, errors)
 
 

@@ -17,13 +17,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal as Choice
 
+from onedemo.codegen.cell import CellConfig
 from onedemo.codegen.drl import drl_skill_file
-from onedemo.demo.log import read_log
-from onedemo.demo.segment import Segment, segments
-from onedemo.errors import LibraryError
+from onedemo.demo.segment import Segment, segments_of_file
+from onedemo.errors import InputError, LibraryError
 from onedemo.jsonfile import read_text
-from onedemo.library import DOMAIN_FILE, PREDICATES_FILE, SKILLS_DIR, Library, load_library, save_library
-from onedemo.names import code_identifier
+from onedemo.library import DOMAIN_FILE, PREDICATES_FILE, SKILLS_DIR, Library, load_library, locked, save_library
+from onedemo.names import user_skill_name
 from onedemo.planning.pddl import format_domain
 from onedemo.scene.predicate_file import PredicateFileError, load_predicates
 from onedemo.scene.predicates import PredicateSet, default_predicates
@@ -169,6 +169,7 @@ def learn_into_library(
     method: Method = DEFAULT,
     refine_target: str | None = None,
     predicates_file: Path | str | None = None,
+    cell: CellConfig | None = None,
 ) -> LearnResult:
     """Learns every segment of the logs into the library folder (created when missing).
 
@@ -180,19 +181,33 @@ def learn_into_library(
         method: The extraction rules.
         refine_target: The skill every segment must refine (``--refine``).
         predicates_file: User relations (``--predicates``); the library keeps a copy and grounds with it ever after.
+        cell: The robot cell the skills' DRL files are written for (``--cell``; the built-in cell when omitted).
 
     Raises:
         InputError: A log, the predicates file or the library is malformed, the predicates differ from the
-            library's, or the library cannot be written; nothing is written then.
+            library's, the library cannot be written, or another learn holds its lock for longer than
+            :data:`onedemo.library.LOCK_TIMEOUT_S`; nothing is written then.
     """
-    current = load_library(library, must_exist=False)
-    relations = _relations_text(current, predicates_file)
-    predicates = load_predicates(predicates_file) if predicates_file is not None else current.predicates
-    parsed = [read_log(path) for path in logs]
-    demonstrated = [segment for log in parsed for segment in segments(log, predicates, split=split)]
-    learning = learn_into(current.skills, demonstrated, [code_identifier(n) for n in names], method, refine_target)
-    written = save_skills(library, learning.skills, predicates, relations)
+    with locked(library):  # the whole read-modify-write: a concurrent learn waits instead of losing skills
+        current = load_library(library, must_exist=False)
+        relations = _relations_text(current, predicates_file)
+        predicates = load_predicates(predicates_file) if predicates_file is not None else current.predicates
+        demonstrated = [s for path in logs for s in segments_of_file(path, predicates, split=split)]
+        learning = learn_into(current.skills, demonstrated, _user_names(names), method, refine_target)
+        written = save_skills(library, learning.skills, predicates, relations, cell)
     return LearnResult(written, learning.learned)
+
+
+def _user_names(names: Sequence[str]) -> list[str | None]:
+    """The ``--name`` values as skill names.
+
+    Raises:
+        InputError: A name has no letter or digit.
+    """
+    try:
+        return [user_skill_name(n) for n in names]
+    except ValueError as err:
+        raise InputError("--name", 0, str(err)) from err
 
 
 def _relations_text(current: Library, predicates_file: Path | str | None) -> str | None:
@@ -214,11 +229,13 @@ def _relations_text(current: Library, predicates_file: Path | str | None) -> str
     return given
 
 
-def library_files(skills: Sequence[Skill], predicates: PredicateSet | None = None) -> dict[str, str]:
-    """The rendered files of a library besides the records: the domain and one DRL file per skill."""
+def library_files(
+    skills: Sequence[Skill], predicates: PredicateSet | None = None, cell: CellConfig | None = None
+) -> dict[str, str]:
+    """The rendered files of a library besides the records: the domain and one DRL file per skill (for ``cell``)."""
     files = {DOMAIN_FILE: format_domain(skills, predicates or default_predicates())}
     for skill in skills:
-        files[f"{SKILLS_DIR}/{skill.name}.drl"] = drl_skill_file(skill)
+        files[f"{SKILLS_DIR}/{skill.name}.drl"] = drl_skill_file(skill, cell)
     return files
 
 
@@ -227,14 +244,15 @@ def save_skills(
     skills: Sequence[Skill],
     predicates: PredicateSet | None = None,
     relations: str | None = None,
+    cell: CellConfig | None = None,
 ) -> Library:
-    """Writes a whole library: records, domain and programs, and the predicates file when there is one.
+    """Writes a whole library: records, domain and programs (for ``cell``), and the predicates file if any.
 
     Raises:
         LibraryError: The folder cannot be written.
     """
     ordered = sorted(skills, key=lambda s: s.name)
-    files = library_files(ordered, predicates)
+    files = library_files(ordered, predicates, cell)
     if relations is not None:
         files[PREDICATES_FILE] = relations
     return save_library(library, ordered, files)

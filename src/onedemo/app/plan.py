@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from onedemo.codegen.cell import CellConfig, CellError, load_cell
 from onedemo.codegen.program import format_drl_program, program_from_plan, transit_height
 from onedemo.codegen.urscript import format_urscript_program
 from onedemo.errors import InputError, LibraryError
@@ -31,9 +32,12 @@ from onedemo.planning.task import Step
 from onedemo.scene.files import Scene, format_scene, read_scene
 from onedemo.scene.model import OBJECT
 from onedemo.scene.predicates import default_predicates
+from onedemo.sim.interpreter import check_programs
 from onedemo.skill.model import Skill
 
 PLAN_FILES = ("plan.txt", "plan.json", "program.drl", "program.script")
+CELL_FILE = "cell.yaml"
+"""The robot cell the programs were made for, when ``plan --cell`` gave one; ``simulate`` drives the cell by it."""
 
 OWNED_FILES = (
     *PLAN_FILES,
@@ -44,6 +48,7 @@ OWNED_FILES = (
     "init.json",
     "goal.json",
     PREDICATES_FILE,
+    CELL_FILE,
     "final.json",
     "start.png",
     "end.png",
@@ -77,6 +82,7 @@ def plan_into_folder(
     timeout_s: float = DEFAULT_TIMEOUT_S,
     optimal: bool = False,
     include_all: bool = False,
+    cell: Path | str | None = None,
 ) -> PlanOutcome:
     """Plans from the init scene to the goal (a scene, PDDL facts or both) with a library, into ``out``.
 
@@ -84,6 +90,7 @@ def plan_into_folder(
         InputError: The library, a scene or the goal is malformed, or the folder cannot be written.
     """
     lib = load_library(library)
+    cell_file = read_cell(cell)
     init_scene = read_scene(init)
     goal_scene = read_scene(goal) if goal is not None else None
     report = plan_scenes(
@@ -98,14 +105,30 @@ def plan_into_folder(
         predicates=lib.predicates,
     )
     relations = read_text(lib.predicates_file, LibraryError) if lib.predicates_file is not None else None
-    written = write_plan_folder(out, report, init_scene, goal_scene, relations)
+    written = write_plan_folder(out, report, init_scene, goal_scene, relations, cell_file)
     return PlanOutcome(report, Path(out), tuple(written))
 
 
 def render_plan_folder(
-    report: PlanReport, init: Scene, goal: Scene | None, relations: str | None = None
+    report: PlanReport,
+    init: Scene,
+    goal: Scene | None,
+    relations: str | None = None,
+    cell: CellFile | None = None,
 ) -> dict[str, str]:
-    """Every file of the output folder, name → text (``relations``: the library's predicates file)."""
+    """Every file of the output folder, name → text.
+
+    Args:
+        report: The planning report.
+        init: The init scene.
+        goal: The goal scene, if the goal was one.
+        relations: The library's predicates file, copied so that ``simulate`` grounds with it.
+        cell: The robot cell the programs are for and its file's text, copied as ``cell.yaml`` (the built-in cell
+            when omitted).
+
+    Raises:
+        ProgramError: A generated program fails its own check (a bug: nothing is written then).
+    """
     files = {
         "domain.pddl": report.task.domain_pddl,
         "problem.pddl": report.task.problem_pddl,
@@ -116,6 +139,8 @@ def render_plan_folder(
         files["goal.json"] = format_scene(goal)
     if relations is not None:
         files[PREDICATES_FILE] = relations
+    if cell is not None:
+        files[CELL_FILE] = cell.text
     if not report.is_solved:
         lines = [report.reason, *(report.diagnosis.lines()[1:] if report.diagnosis else [])]
         files["diagnosis.txt"] = "\n".join(lines) + "\n"
@@ -123,12 +148,33 @@ def render_plan_folder(
     steps = report.result.steps
     heights = [node.size_m[2] for node in report.init.nodes.values() if node.kind == OBJECT]
     transit = transit_height(heights, report.init.table_z)
-    program = program_from_plan(steps, report.assembly.skills, report.init.poses, transit)
+    config = cell.config if cell is not None else None
+    program = program_from_plan(steps, report.assembly.skills, report.init.poses, transit, cell=config)
     files["plan.txt"] = "".join(step.pddl() + "\n" for step in steps)
     files["plan.json"] = dumps(plan_json(report))
     files["program.drl"] = format_drl_program(program)
     files["program.script"] = format_urscript_program(program)
+    check_programs(files["program.drl"], files["program.script"], "the generated programs", config)
     return files
+
+
+@dataclass(frozen=True)
+class CellFile:
+    """A robot cell read from its file (``--cell``): the configuration and the file's text, to copy."""
+
+    config: CellConfig
+    text: str
+
+
+def read_cell(path: Path | str | None) -> CellFile | None:
+    """The cell file at ``path``, or ``None`` for the built-in cell.
+
+    Raises:
+        CellError: The file is unreadable or malformed.
+    """
+    if path is None:
+        return None
+    return CellFile(load_cell(Path(path)), read_text(Path(path), CellError))
 
 
 def plan_json(report: PlanReport) -> dict[str, Any]:
@@ -151,7 +197,12 @@ def plan_json(report: PlanReport) -> dict[str, Any]:
 
 
 def write_plan_folder(
-    out: Path | str, report: PlanReport, init: Scene, goal: Scene | None, relations: str | None = None
+    out: Path | str,
+    report: PlanReport,
+    init: Scene,
+    goal: Scene | None,
+    relations: str | None = None,
+    cell: CellFile | None = None,
 ) -> list[Path]:
     """Writes the output folder and returns the written paths, sorted.
 
@@ -159,7 +210,7 @@ def write_plan_folder(
         InputError: The folder cannot be written.
     """
     out = Path(out)
-    files = render_plan_folder(report, init, goal, relations)
+    files = render_plan_folder(report, init, goal, relations, cell)
     try:
         for name in OWNED_FILES:
             if name not in files:

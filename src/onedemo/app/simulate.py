@@ -15,9 +15,11 @@ relations, copied by ``onedemo plan``) grounds the cell and the goal as the skil
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
+from onedemo.app.plan import CELL_FILE
+from onedemo.codegen.cell import load_cell
 from onedemo.errors import ProgramError
 from onedemo.jsonfile import dumps, read_text, write_atomic
 from onedemo.library import PREDICATES_FILE
@@ -94,6 +96,9 @@ def simulate_folder(
             written.append(save_png(cell, folder / "start.png"))
     except RenderError as err:
         note = str(err)
+    config = config or ExecutorConfig()
+    if (folder / CELL_FILE).is_file():  # the robot cell the programs were made for
+        config = replace(config, cell=load_cell(folder / CELL_FILE))
     report = execute(cell, program, steps, config, predicates=predicates)
     unmet = tuple(_pddl(fact, value) for fact, value in goal if (fact in report.network.facts) != value)
     final = json.loads(format_scene(cell.scene(str(folder / "final.json"))))

@@ -15,7 +15,7 @@ from rich.console import Console
 from rich.markup import escape
 
 from onedemo.app import demo
-from onedemo.app.plan import step_words
+from onedemo.app.plan import read_cell, step_words
 from onedemo.cli.learn import print_skill
 from onedemo.cli.output import Output
 
@@ -31,6 +31,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--camera", action="store_true", help="teach and observe through the simulated ArUco camera, not exact poses"
     )
+    parser.add_argument(
+        "--cell", type=Path, metavar="FILE", help="the robot cell (cell.yaml: gripper outputs, speed caps, TCP, robot)"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -40,6 +43,7 @@ def run(args: argparse.Namespace) -> int:
     console = Console(highlight=False, soft_wrap=True)
     output = Output(out=console, err=console)
     out: Path = args.out
+    cell = read_cell(args.cell)  # a bad cell file is refused before anything runs
     started = time.perf_counter()
 
     console.rule("[bold]1. teach[/bold]: the virtual teacher demonstrates four skills in the physics cell")
@@ -52,12 +56,12 @@ def run(args: argparse.Namespace) -> int:
         _print_camera(console, out, taught.camera, taught.camera_agrees)
 
     console.rule("[bold]2. learn[/bold]: one skill per segment")
-    library = demo.learn(out, list(taught.skills.values()))
+    library = demo.learn(out, list(taught.skills.values()), cell)
     for skill in taught.skills.values():
         print_skill(output, skill, library.path)
 
     console.rule("[bold]3. plan[/bold]: reverse the tower yellow/red/green on spot_1 onto spot_3 (never demonstrated)")
-    plan = demo.plan_tower(out, library, args.camera)
+    plan = demo.plan_tower(out, library, args.camera, cell)
     if plan.camera_errors_m is not None:
         console.print(
             f"initial scene seen by the camera: {len(plan.camera_errors_m)} of {len(demo.INIT_TOWER)} cubes located, "

@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from onedemo.app.learn import Learned, learn_into_library
+from onedemo.app.plan import read_cell
 from onedemo.cli.output import Output, add_output_arguments, said
 from onedemo.planning.pddl import format_action
 from onedemo.scene.predicates import default_predicates
@@ -46,6 +47,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="FILE",
         help="user relations (YAML) on top of the default predicates; the library keeps a copy",
     )
+    parser.add_argument(
+        "--cell", type=Path, metavar="FILE", help="the robot cell (cell.yaml: gripper outputs, speed caps, TCP, robot)"
+    )
     add_output_arguments(parser)
 
 
@@ -60,6 +64,7 @@ def run(args: argparse.Namespace) -> int:
         METHODS[args.method],
         refine_target=args.refine,
         predicates_file=args.predicates,
+        cell=cell.config if (cell := read_cell(args.cell)) is not None else None,
     )
     output.document(
         {

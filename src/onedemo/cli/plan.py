@@ -51,6 +51,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--timeout-s", type=positive_seconds, default=DEFAULT_TIMEOUT_S, metavar="S", help="planner time limit, seconds"
     )
+    parser.add_argument(
+        "--cell", type=Path, metavar="FILE", help="the robot cell (cell.yaml: gripper outputs, speed caps, TCP, robot)"
+    )
     add_output_arguments(parser)
 
 
@@ -67,6 +70,7 @@ def run(args: argparse.Namespace) -> int:
         timeout_s=args.timeout_s,
         optimal=args.optimal,
         include_all=args.goal_all,
+        cell=args.cell,
     )
     report = outcome.report
     for merge in report.assembly.merges:

@@ -43,11 +43,9 @@ def run(args: argparse.Namespace) -> int:
     output = Output.of(args)
     skills = load_library(args.library).skills if args.library is not None else None
     config = ExecutorConfig(live_frames=args.closed_loop)
-    loop = "closed loop (frames re-measured before each skill)" if args.closed_loop else "open loop (poses as planned)"
-    output.note(f"executing {said(args.folder)}/program.drl in the physics cell, {loop}")
     result = simulate_folder(args.folder, skills, config, images=not args.no_images)
     output.document(result_json(result, args.closed_loop))
-    print_result(output, result, args.folder)
+    print_result(output, result, args.folder, args.closed_loop)
     return 0 if result.reached else 1
 
 
@@ -76,7 +74,7 @@ def result_json(result: SimulationResult, closed_loop: bool) -> dict[str, Any]:
     }
 
 
-def print_result(output: Output, result: SimulationResult, folder: Path) -> None:
+def print_result(output: Output, result: SimulationResult, folder: Path, closed_loop: bool = False) -> None:
     """Prints the steps and the verdict (stdout) and the written files (stderr)."""
     from onedemo.sim.executor import Status
 
@@ -86,8 +84,9 @@ def print_result(output: Output, result: SimulationResult, folder: Path) -> None
         output.result(f"  {step.index}. {said(step.step)}  {mark}  (t = {step.t_start_s:.2f}..{step.t_end_s:.2f} s)")
         for fact in step.failed:
             output.result(f"     [red]{said(fact)}[/red]")
+    loop = "closed loop, frames re-measured before each skill" if closed_loop else "open loop, poses as planned"
     output.result(
-        f"executed {len(execution.steps)} step(s): {said(execution.reason)} "
+        f"executed {len(execution.steps)} step(s) ({loop}): {said(execution.reason)} "
         f"({execution.sim_time_s:.1f} s simulated in {execution.wall_time_s:.2f} s)"
     )
     if result.reached:

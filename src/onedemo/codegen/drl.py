@@ -1,76 +1,137 @@
 """Doosan DRL for a skill: the paper's Algorithm 1.
 
-A skill becomes ``def <skill>(<one pose per parameter>):``. When the frame is a node, the function first
-makes that node's pose a user coordinate system (``user = set_user_cart_coord(<node>, ref=DR_WORLD)``);
-then each waypoint becomes ``movel(posx(x, y, z, a, b, c), ref=user)`` with the waypoint in the frame, in
-millimetres and ZYZ degrees (``ref=DR_WORLD`` for a world-frame skill). A skill stored piecewise (the default
-method's non-atomic demonstrations) makes one coordinate system per part, ``user_1``, ``user_2``…, and each
-waypoint moves relative to the frame of its part. Where σ changes between waypoints
-the gripper helper ``gripper_close()`` or ``gripper_open()`` follows the move. The helpers are defined once
-on top of a file through ``set_digital_output`` on configurable channels. The text is valid Python syntax
-(DRL is Python-based) and uses only literals, names and calls, so onedemo's own restricted interpreter can
-execute it.
+A skill becomes ``def <skill>(<one pose per parameter>):``. The reference frame is a user coordinate system on
+the controller. The controller holds a small fixed set of them: ``set_user_cart_coord`` allocates a new one and
+returns its id, from 101 to 200 (Doosan DRL API, ``set_user_cart_coord``; doosan-robot2,
+``dsr_msgs2/srv/force/SetUserCartCoord1.srv``: "set user coord (101~200) or fail"), so allocating one per skill
+call runs out after 100 calls. A file therefore allocates each frame it needs once, at its top
+(``frame_id_1 = set_user_cart_coord(posx(0, 0, 0, 0, 0, 0), ref=DR_WORLD)``, one per part of the most piecewise
+skill), and a skill function moves that frame onto its frame object with
+``overwrite_user_cart_coord(frame_id_1, <parameter>, ref=DR_WORLD)`` (Doosan DRL API,
+``overwrite_user_cart_coord(id, pos, ref)``; doosan-robot2 ``OverwriteUserCartCoord.srv``). Each waypoint then
+becomes ``movel(posx(x, y, z, a, b, c), vel=[mm/s, °/s], acc=[mm/s², °/s²], ref=frame_id_1)`` with the
+waypoint in the frame, in millimetres and ZYZ degrees (``ref=DR_WORLD`` for a world-frame part); ``vel`` and
+``acc`` are the linear and angular pair ``movel`` takes (doosan-robot2 ``dsr_msgs2/srv/motion/MoveLine.srv``:
+vel [mm/sec], [deg/sec]; acc [mm/sec2], [deg/sec2]), derived by :mod:`onedemo.codegen.speeds`. The top of a
+file names the cell's TCP in a comment (DRL selects a TCP by the name it has on the teach pendant; the
+generated text holds no string literal) and sets the defaults of every later move with
+``set_velx(vel1, vel2)`` and ``set_accx(acc1, acc2)`` (linear and angular, both positive: Doosan DRL API, as
+wrapped by doosan-robot's ``DSR_ROBOT.py``) at the cell's caps. A skill stored piecewise (the default method's
+non-atomic demonstrations) uses ``frame_id_1``, ``frame_id_2``…, one per part, and each waypoint moves relative
+to the frame of its part. Where σ changes between waypoints the gripper helper ``gripper_close()`` or
+``gripper_open()`` follows the move; the helpers drive the cell's two outputs with
+``set_digital_output(index, val)`` at the levels the cell's polarity gives. Text reaches the file only through
+:func:`onedemo.codegen.text.comment` and names only through :func:`onedemo.codegen.text.identifier`. The text
+is valid Python syntax (DRL is Python-based) and uses only literals, names, lists of numbers and calls, so
+onedemo's own restricted interpreter can execute it.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
+from onedemo.codegen.cell import CellConfig, GripperIO, default_cell
+from onedemo.codegen.speeds import MoveSpeed, move_speeds
+from onedemo.codegen.text import comment, finite, generation_error, identifier
 from onedemo.geometry import posx_from_pose
 from onedemo.skill.model import Skill
 
+__all__ = ["GripperIO", "drl_function", "drl_helpers", "drl_preamble", "drl_skill_file", "format_number"]
 
-@dataclass(frozen=True)
-class GripperIO:
-    """Digital outputs driving the gripper: a close channel, an open channel, and a settling time."""
-
-    close_channel: int = 1
-    open_channel: int = 2
-    settle_s: float = 0.5
+FRAME_ID = "frame_id_{}"
+"""The name of the user coordinate system of part *i* (1-based); never a parameter name (see lift)."""
 
 
 def format_number(value: float) -> str:
-    """A fixed-point number with 3 decimals and no negative zero."""
-    text = f"{value:.3f}"
+    """A fixed-point number with 3 decimals and no negative zero (refusing NaN and infinities)."""
+    text = f"{finite(value):.3f}"
     return "0.000" if text == "-0.000" else text
 
 
-def drl_helpers(io: GripperIO = GripperIO()) -> str:
-    """The gripper helpers, defined once at the top of a DRL file."""
+def frame_ids(skills: list[Skill] | tuple[Skill, ...]) -> int:
+    """How many user coordinate systems the skills need: the parts of the most piecewise one."""
+    return max((len(s.frames) for s in skills if any(f.var is not None for f in s.frames)), default=0)
+
+
+def drl_preamble(frames: int, cell: CellConfig | None = None) -> str:
+    """The top of a DRL file: the cell and its TCP in comments, the move defaults, the frames allocated once."""
+    cell = cell or default_cell()
+    io, caps = cell.gripper, cell.limits
+    polarity = {True: "high", False: "low"}
+    lines = [
+        comment(
+            f"cell: robot {cell.robot_model}; gripper close output {io.close_channel} "
+            f"(active {polarity[io.close_active_high]}), open output {io.open_channel} "
+            f"(active {polarity[io.open_active_high]})"
+        ),
+        comment(f"TCP: select {cell.tcp_name} on the controller before running (tool offset {_offset(cell)})"),
+        f"set_velx({format_number(caps.linear_speed_m_s * 1000)}, {format_number(caps.angular_speed_deg_s)})",
+        f"set_accx({format_number(caps.linear_acceleration_m_s2 * 1000)}, "
+        f"{format_number(caps.angular_acceleration_deg_s2)})",
+    ]
+    lines += [
+        f"{FRAME_ID.format(i)} = set_user_cart_coord(posx(0, 0, 0, 0, 0, 0), ref=DR_WORLD)"
+        for i in range(1, frames + 1)
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _offset(cell: CellConfig) -> str:
+    return "posx(" + ", ".join(format_number(v) for v in posx_from_pose(cell.tcp2flange)) + ")"
+
+
+def drl_helpers(io: GripperIO | None = None) -> str:
+    """The gripper helpers, defined once at the top of a DRL file (levels from the outputs' polarity)."""
+    io = io or default_cell().gripper
+    close, open_ = io.close_channel, io.open_channel
     return (
         "def gripper_close():\n"
-        f"    set_digital_output({io.open_channel}, 0)\n"
-        f"    set_digital_output({io.close_channel}, 1)\n"
-        f"    wait({io.settle_s})\n"
+        f"    set_digital_output({open_}, {io.level(open_, False)})\n"
+        f"    set_digital_output({close}, {io.level(close, True)})\n"
+        f"    wait({finite(io.settle_s)})\n"
         "\n\n"
         "def gripper_open():\n"
-        f"    set_digital_output({io.close_channel}, 0)\n"
-        f"    set_digital_output({io.open_channel}, 1)\n"
-        f"    wait({io.settle_s})\n"
+        f"    set_digital_output({close}, {io.level(close, False)})\n"
+        f"    set_digital_output({open_}, {io.level(open_, True)})\n"
+        f"    wait({finite(io.settle_s)})\n"
     )
 
 
-def drl_function(skill: Skill) -> str:
-    """The DRL function of one skill (Algorithm 1)."""
-    args = ", ".join(p.var for p in skill.parameters)
-    lines = [f"def {skill.name}({args}):"]
-    lines += [f"    # pre: {lit.pddl()}" for lit in skill.preconditions]
-    lines += [f"    # effect: {lit.pddl()}" for lit in skill.effects]
+def motion_keywords(speed: MoveSpeed, cell: CellConfig) -> str:
+    """``vel=[mm/s, °/s], acc=[mm/s², °/s²]`` of one move."""
+    caps = cell.limits
+    vel = f"[{format_number(speed.linear_m_s * 1000)}, {format_number(speed.angular_deg_s)}]"
+    acc = f"[{format_number(caps.linear_acceleration_m_s2 * 1000)}, {format_number(caps.angular_acceleration_deg_s2)}]"
+    return f"vel={vel}, acc={acc}"
+
+
+def drl_function(skill: Skill, cell: CellConfig | None = None) -> str:
+    """The DRL function of one skill (Algorithm 1).
+
+    Raises:
+        GeneratedProgramError: A parameter is named like a user frame (``frame_id_1``: learned names never are)
+            or a number is not finite.
+    """
+    cell = cell or default_cell()
+    params = [identifier(p.var) for p in skill.parameters]
+    taken = {FRAME_ID.format(i) for i in range(1, len(skill.frames) + 1)} & set(params)
+    if taken:
+        raise generation_error(f"expected parameters other than the frame names, found {sorted(taken)}")
+    lines = [f"def {identifier(skill.name)}({', '.join(params)}):"]
+    lines += ["    " + comment(f"pre: {lit.pddl()}") for lit in skill.preconditions]
+    lines += ["    " + comment(f"effect: {lit.pddl()}") for lit in skill.effects]
     refs = []
     for i, frame in enumerate(skill.frames, start=1):
-        user = "user" if len(skill.frames) == 1 else f"user_{i}"
         part = "" if len(skill.frames) == 1 else f" part {i}:"
-        lines.append(f"    # frame:{part} {frame.branch} ({frame.var or 'world'} at {frame.instant})")
+        lines.append("    " + comment(f"frame:{part} {frame.branch} ({frame.var or 'world'} at {frame.instant})"))
         if frame.var is not None:
-            lines.append(f"    {user} = set_user_cart_coord({frame.var}, ref=DR_WORLD)")
-        refs.append(user if frame.var is not None else "DR_WORLD")
+            lines.append(f"    overwrite_user_cart_coord({FRAME_ID.format(i)}, {identifier(frame.var)}, ref=DR_WORLD)")
+        refs.append(FRAME_ID.format(i) if frame.var is not None else "DR_WORLD")
     closed = skill.closed_at_start
     previous = ""
-    for waypoint in skill.waypoints:
+    for waypoint, speed in zip(skill.waypoints, move_speeds(skill, cell.limits), strict=True):
         values = ", ".join(format_number(v) for v in posx_from_pose(waypoint.gripper2frame))
         ref = refs[waypoint.part]
         if values + ref != previous:  # a gripper waypoint where the robot already stands needs no move
-            lines.append(f"    movel(posx({values}), ref={ref})")
+            lines.append(f"    movel(posx({values}), {motion_keywords(speed, cell)}, ref={ref})")
         previous = values + ref
         if waypoint.closed and not closed:
             lines.append("    gripper_close()")
@@ -82,7 +143,10 @@ def drl_function(skill: Skill) -> str:
     return "\n".join(lines) + "\n"
 
 
-def drl_skill_file(skill: Skill, io: GripperIO = GripperIO()) -> str:
-    """A self-contained DRL file for one skill: the helpers, then the skill function."""
-    head = f"# onedemo skill {skill.name}: generated from one demonstration, do not edit\n\n"
-    return head + drl_helpers(io) + "\n\n" + drl_function(skill)
+def drl_skill_file(skill: Skill, cell: CellConfig | None = None) -> str:
+    """A self-contained DRL file for one skill: the preamble, the helpers, then the skill function."""
+    cell = cell or default_cell()
+    head = comment(f"onedemo skill {skill.name}: generated from one demonstration, do not edit") + "\n"
+    return "\n\n".join(
+        [head + drl_preamble(frame_ids([skill]), cell), drl_helpers(cell.gripper), drl_function(skill, cell)]
+    )

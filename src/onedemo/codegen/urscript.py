@@ -1,19 +1,27 @@
 """URScript for skills and programs (Universal Robots).
 
 A skill becomes ``def <skill>(<one pose per parameter>): … end``. Each waypoint in the skill's frame A
-becomes ``movel(pose_trans(<frame parameter>, p[x, y, z, rx, ry, rz]))`` — ``pose_trans`` composes the
-frame's pose with the waypoint, as ``set_user_cart_coord`` does in DRL — or ``movel(p[…])`` for a
-world-frame skill; poses are in metres with rotation vectors in radians. Where σ changes between
-waypoints ``gripper_close()`` or ``gripper_open()`` follows the move; the helpers drive the gripper with
-``set_digital_out`` on the channels of :class:`onedemo.codegen.drl.GripperIO`. A program is one
-``def onedemo_program(): … end`` holding the helpers, each needed skill once, then the calls with the
-objects' poses as ``p[…]`` literals. Identifiers that URScript reserves get a trailing ``_``.
+becomes ``movel(pose_trans(<frame parameter>, p[x, y, z, rx, ry, rz]), a=…, v=…)`` — ``pose_trans(p_from,
+p_from_to)`` composes the frame's pose with the waypoint (Universal Robots Script Directory, module urmath,
+``pose_trans``), so no frame is allocated on the controller — or ``movel(p[…], a=…, v=…)`` for a world-frame
+part; poses are in metres with rotation vectors in radians. Every ``movel`` gives its tool acceleration ``a``
+(m/s²) and tool speed ``v`` (m/s) explicitly (Script Directory, module motion, ``movel(pose, a=1.2, v=0.25,
+t=0, r=0)``): ``v`` is the demonstrated speed of :mod:`onedemo.codegen.speeds`, ``a`` the cell's cap. Where σ
+changes between waypoints ``gripper_close()`` or ``gripper_open()`` follows the move; the helpers drive the
+cell's outputs with ``set_standard_digital_out(n, b)`` (Script Directory, module interfaces; the older
+``set_digital_out`` is deprecated there) at the levels the cell's polarity gives, then ``sleep(t)``. A program
+is one ``def onedemo_program(): … end`` holding ``set_tcp(pose)`` with the cell's TCP offset (Script Directory,
+``set_tcp``), the helpers, each needed skill once, then the calls with the objects' poses as ``p[…]`` literals.
+Text reaches the script only through :func:`onedemo.codegen.text.comment`; identifiers are
+:func:`onedemo.codegen.text.identifier` with a trailing ``_`` for those URScript reserves.
 """
 
 from __future__ import annotations
 
-from onedemo.codegen.drl import GripperIO
-from onedemo.codegen.program import DEFAULT_IO, HEADER, TRANSIT_SPEED_MM_S, Program, step_comment
+from onedemo.codegen.cell import CellConfig, GripperIO, default_cell
+from onedemo.codegen.program import HEADER, Program, step_comment, transit_speed
+from onedemo.codegen.speeds import MoveSpeed, move_speeds
+from onedemo.codegen.text import comment, finite, identifier
 from onedemo.geometry import Pose, urpose_from_pose
 from onedemo.skill.model import Skill
 
@@ -21,8 +29,8 @@ RESERVED = frozenset(
     {
         "def", "end", "if", "elif", "else", "while", "for", "return", "thread", "run", "join", "kill", "halt",
         "global", "local", "True", "False", "and", "or", "not", "xor", "break", "continue", "pass", "p",
-        "pose_trans", "movel", "movej", "sleep", "set_digital_out", "gripper_close", "gripper_open",
-        "onedemo_program", "textmsg",
+        "pose_trans", "movel", "movej", "sleep", "set_digital_out", "set_standard_digital_out", "set_tcp",
+        "gripper_close", "gripper_open", "onedemo_program", "textmsg",
     }
 )  # fmt: skip
 """URScript keywords and the names our programs use; a parameter or skill of that name gets a ``_``."""
@@ -31,8 +39,8 @@ INDENT = "  "
 
 
 def ur_number(value: float) -> str:
-    """A fixed-point number with 4 decimals and no negative zero."""
-    text = f"{value:.4f}"
+    """A fixed-point number with 4 decimals and no negative zero (refusing NaN and infinities)."""
+    text = f"{finite(value):.4f}"
     return "0.0000" if text == "-0.0000" else text
 
 
@@ -42,43 +50,48 @@ def ur_pose(pose: Pose) -> str:
 
 
 def ur_identifier(name: str) -> str:
-    """``name``, or ``name_`` when URScript reserves it."""
-    return name + "_" if name in RESERVED else name
+    """The code identifier of ``name``, with a ``_`` when URScript reserves it."""
+    ident = identifier(name)
+    return ident + "_" if ident in RESERVED else ident
 
 
-def urscript_helpers(io: GripperIO = DEFAULT_IO) -> list[str]:
+def urscript_helpers(io: GripperIO | None = None) -> list[str]:
     """The gripper helper functions, one line per element, unindented."""
+    io = io or default_cell().gripper
+    close, open_ = io.close_channel, io.open_channel
+
+    def out(channel: int, on: bool) -> str:
+        return f"{INDENT}set_standard_digital_out({channel}, {bool(io.level(channel, on))})"
+
+    wait = f"{INDENT}sleep({finite(io.settle_s)})"
     return [
-        "def gripper_close():",
-        f"{INDENT}set_digital_out({io.open_channel}, False)",
-        f"{INDENT}set_digital_out({io.close_channel}, True)",
-        f"{INDENT}sleep({io.settle_s})",
-        "end",
-        "def gripper_open():",
-        f"{INDENT}set_digital_out({io.close_channel}, False)",
-        f"{INDENT}set_digital_out({io.open_channel}, True)",
-        f"{INDENT}sleep({io.settle_s})",
-        "end",
+        *("def gripper_close():", out(open_, False), out(close, True), wait, "end"),
+        *("def gripper_open():", out(close, False), out(open_, True), wait, "end"),
     ]
 
 
-def urscript_function(skill: Skill) -> list[str]:
+def _motion(speed: MoveSpeed, cell: CellConfig) -> str:
+    return f"a={ur_number(cell.limits.linear_acceleration_m_s2)}, v={ur_number(speed.linear_m_s)}"
+
+
+def urscript_function(skill: Skill, cell: CellConfig | None = None) -> list[str]:
     """The URScript function of one skill, one line per element, unindented."""
+    cell = cell or default_cell()
     args = ", ".join(ur_identifier(p.var) for p in skill.parameters)
     lines = [f"def {ur_identifier(skill.name)}({args}):"]
-    lines += [f"{INDENT}# pre: {lit.pddl()}" for lit in skill.preconditions]
-    lines += [f"{INDENT}# effect: {lit.pddl()}" for lit in skill.effects]
+    lines += [INDENT + comment(f"pre: {lit.pddl()}") for lit in skill.preconditions]
+    lines += [INDENT + comment(f"effect: {lit.pddl()}") for lit in skill.effects]
     for i, part in enumerate(skill.frames, start=1):
         label = "" if len(skill.frames) == 1 else f" part {i}:"
-        lines.append(f"{INDENT}# frame:{label} {part.branch} ({part.var or 'world'} at {part.instant})")
+        lines.append(INDENT + comment(f"frame:{label} {part.branch} ({part.var or 'world'} at {part.instant})"))
     frames = [ur_identifier(f.var) if f.var is not None else None for f in skill.frames]
     closed = skill.closed_at_start
     previous = ""
-    for waypoint in skill.waypoints:
+    for waypoint, speed in zip(skill.waypoints, move_speeds(skill, cell.limits), strict=True):
         frame = frames[waypoint.part]
         target = f"pose_trans({frame}, {ur_pose(waypoint.gripper2frame)})" if frame else ur_pose(waypoint.gripper2frame)
         if target != previous:  # a gripper waypoint where the robot already stands needs no move
-            lines.append(f"{INDENT}movel({target})")
+            lines.append(f"{INDENT}movel({target}, {_motion(speed, cell)})")
         previous = target
         if waypoint.closed and not closed:
             lines.append(f"{INDENT}gripper_close()")
@@ -89,16 +102,24 @@ def urscript_function(skill: Skill) -> list[str]:
     return lines
 
 
-def format_urscript_program(program: Program, io: GripperIO = DEFAULT_IO) -> str:
-    """The URScript program: one ``def`` with the helpers, each needed skill once, then the calls."""
-    body = urscript_helpers(io)
+def format_urscript_program(program: Program, cell: CellConfig | None = None) -> str:
+    """The URScript program: one ``def`` with the TCP, the helpers, each needed skill once, then the calls.
+
+    Args:
+        program: The program.
+        cell: The cell to write it for; the program's own when omitted.
+    """
+    cell = cell or program.cell
+    body = [f"set_tcp({ur_pose(cell.tcp2flange)})", *urscript_helpers(cell.gripper)]
     for skill in program.skills:
-        body += urscript_function(skill)
+        body += urscript_function(skill, cell)
+    transit = _motion(transit_speed(cell), cell)
     for i, call in enumerate(program.calls, start=1):
-        body.append(f"# {step_comment(i, call.step)}")
-        body += [f"movel({ur_pose(pose)}, v={TRANSIT_SPEED_MM_S / 1000})" for pose in call.transit]
+        body.append(step_comment(i, call.step))
+        body += [f"movel({ur_pose(pose)}, {transit})" for pose in call.transit]
         body.append(f"{ur_identifier(call.skill.name)}({', '.join(ur_pose(pose) for _, pose in call.poses)})")
     if not program.calls:
-        body.append("# the goal holds already: nothing to do")
-    lines = [f"# {HEADER}", "def onedemo_program():", *(INDENT + line for line in body), "end"]
+        body.append(comment("the goal holds already: nothing to do"))
+    head = [comment(HEADER), comment(f"cell: robot {cell.robot_model}, TCP {cell.tcp_name}")]
+    lines = [*head, "def onedemo_program():", *(INDENT + line for line in body), "end"]
     return "\n".join(lines) + "\n"

@@ -4,6 +4,9 @@
 the header, every frame, time never going backwards, and the start/stop structure of the events. Each
 failure is a :class:`onedemo.errors.LogError` naming file, line and field. :func:`format_log` is the
 inverse: deterministic text that reads back to the same log.
+
+:func:`read_log` keeps every record. To learn from a long log, :func:`onedemo.demo.segment.segments_of_file`
+reads it in one pass with the same checks and keeps only what the segments need.
 """
 
 from __future__ import annotations

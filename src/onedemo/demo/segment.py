@@ -11,21 +11,30 @@ Automatic segmentation (the paper's future work, section 4): a segment in which 
 later opens (a whole pick-and-place) is cut between the two, just after the first waypoint that follows
 the closing (the lift), else at the closing itself. Each part then gets its own Π sets and its own frame,
 so "pick o" replays relative to o and "place o on n" relative to n.
+
+The log is grounded in one pass and only what the segments need is kept: the network after the latest
+frame, each open segment's G_k and D_s, and the networks at the instants where a cut may fall (each gripper
+waypoint and the first button waypoint after it). The network "at" an instant is the one after the latest
+frame at or before it, so it is settled when the first later frame arrives, or at the end of the log.
+:func:`segments_of_file` does this while reading the file, so a log of a million frames is learned in the
+memory of its segments; :func:`segments` does the same over a log already read.
 """
 
 from __future__ import annotations
 
 from bisect import bisect_right
-from collections.abc import Iterator
-from dataclasses import dataclass, replace
+from collections import deque
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, field, replace
 from itertools import pairwise
+from pathlib import Path
 from typing import Literal
 
 from onedemo.demo.log import DemoLog
 from onedemo.errors import LogError
 from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
-from onedemo.scene.codec import Event
+from onedemo.scene.codec import Event, LogReader, Record
 from onedemo.scene.model import Header, Observation
 from onedemo.scene.network import SemanticNetwork
 from onedemo.scene.predicates import PredicateSet
@@ -116,68 +125,203 @@ def segments(log: DemoLog, predicates: PredicateSet | None = None, split: bool =
     Returns:
         The segments in time order, numbered from 0.
     """
-    after_frame = dict(run_network(log, predicates))
-    timeline = [(log.records[i].t_s, network) for i, network in after_frame.items()]
-    if split:
-        pieces = [p for seg in _whole_segments(log, predicates, after_frame) for p in split_at_gripper(seg, timeline)]
-        return [replace(p, index=i) for i, p in enumerate(pieces)]
-    out = []
-    for segment in _whole_segments(log, predicates, after_frame):
-        parts = split_at_gripper(segment, timeline)
-        out.append(replace(segment, pieces=tuple(parts)) if len(parts) > 1 else segment)
-    return out
+    cutter = _Cutter(log.header, predicates)
+    for record, line in zip(log.records, log.lines, strict=True):
+        cutter.add(record, line)
+    return cutter.finish(log.source, log.sha256, split)
 
 
-def _whole_segments(
-    log: DemoLog, predicates: PredicateSet | None, after_frame: dict[int, SemanticNetwork]
-) -> list[Segment]:
-    """The start/stop segments of the log, whole."""
-    out: list[Segment] = []
-    current: SemanticNetwork | None = None
-    start: tuple[float, int, SemanticNetwork | None, bool] | None = None
-    waypoints: list[Waypoint] = []
-    closed = False
-    gripper = log.header.gripper.name
-    for i, record in enumerate(log.records):
+def segments_of_file(path: Path | str, predicates: PredicateSet | None = None, split: bool = False) -> list[Segment]:
+    """Reads, validates and segments a log in one pass, keeping only what the segments need.
+
+    The same segments as ``segments(read_log(path), predicates, split)``, and the same errors, without holding
+    the log's records: a log of any length is read in about the memory of its segments.
+
+    Args:
+        path: The ``.jsonl`` file.
+        predicates: The predicate set (defaults of docs/formats.md, "Default predicates" when omitted).
+        split: Also cut each segment at its gripper events (:func:`split_at_gripper`).
+
+    Returns:
+        The segments in time order, numbered from 0.
+
+    Raises:
+        LogError: The file is unreadable or malformed; the message names line and field.
+    """
+    reader = LogReader(path)
+    cutter = _Cutter(reader.header, predicates)
+    for record, line in reader.records():
+        cutter.add(record, line)
+    return cutter.finish(str(path), reader.sha256, split)
+
+
+class _Instant:
+    """A time at which a segment may be cut, and the network after the latest frame at or before it."""
+
+    def __init__(self, t_s: float) -> None:
+        self.t_s = t_s
+        self.network: SemanticNetwork | None = None
+
+
+@dataclass
+class _Open:
+    """A segment being read: its start, G_k once known, σ at the start, D_s so far and its possible cuts."""
+
+    t_start_s: float
+    line: int
+    before: SemanticNetwork | None
+    closed_at_start: bool
+    waypoints: list[Waypoint] = field(default_factory=list)
+    instants: dict[float, _Instant] = field(default_factory=dict)
+    wants_button: bool = False
+
+
+@dataclass(frozen=True)
+class _Closed:
+    """A segment read to its stop, waiting for the networks at its possible cuts."""
+
+    t_start_s: float
+    t_stop_s: float
+    line: int
+    before: SemanticNetwork
+    after: SemanticNetwork
+    waypoints: tuple[Waypoint, ...]
+    closed_at_start: bool
+    instants: dict[float, _Instant]
+
+
+class _Cutter:
+    """Grounds the records one at a time and keeps what the segments need (the algorithm of the module).
+
+    A cut of :func:`split_at_gripper` falls on a gripper waypoint or on the first button waypoint after one,
+    so the network at each of those instants is asked for while the segment is read; it is known once a frame
+    later than the instant arrives (or the log ends).
+    """
+
+    def __init__(self, header: Header, predicates: PredicateSet | None) -> None:
+        self._header = header
+        self._predicates = predicates
+        self._gripper = header.gripper.name
+        self._network = initial_network(header)
+        self._current: SemanticNetwork | None = None
+        self._closed = False
+        self._first_pose: dict[str, Pose] = {}
+        self._open: _Open | None = None
+        self._pending: deque[_Instant] = deque()
+        self._done: list[_Closed] = []
+
+    def add(self, record: Record, line: int) -> None:
+        """Takes the next record of the log."""
         if isinstance(record, Observation):
-            network = after_frame[i]
-            if start is not None and network.gripper_closed != closed and gripper in network.poses:
-                waypoints.append(Waypoint(record.t_s, network.poses[gripper], network.gripper_closed, "gripper"))
-            if start is not None and start[2] is None:
-                start = (start[0], start[1], network, closed)
-            current, closed = network, network.gripper_closed
-            continue
-        assert isinstance(record, Event)
-        if record.kind == "start":
-            start = (record.t_s, log.lines[i], current, closed)
-            waypoints = []
-        elif record.kind == "waypoint" and current is not None and gripper in current.poses:
-            waypoints.append(Waypoint(record.t_s, current.poses[gripper], current.gripper_closed, "button"))
-        elif record.kind == "stop" and start is not None and current is not None:
-            t_start, line, before, closed_at_start = start
-            assert before is not None  # read_log guarantees a frame inside every segment
-            before = _backfill(before, current, log, predicates)
-            out.append(
-                Segment(
-                    len(out),
-                    log.source,
-                    log.sha256,
-                    log.header,
-                    t_start,
-                    record.t_s,
-                    before,
-                    current,
-                    tuple(waypoints),
-                    closed_at_start,
-                    line,
-                )
+            self._frame(record)
+        elif record.kind == "start":
+            self._open = _Open(record.t_s, line, self._current, self._closed)
+        elif record.kind == "waypoint":
+            self._button(record)
+        else:
+            self._stop(record)
+
+    def finish(self, source: str, sha256: str, split: bool) -> list[Segment]:
+        """The segments read, whole and with their pieces, or cut at their gripper events with ``split``."""
+        for instant in self._pending:
+            instant.network = self._current
+        whole = [self._segment(i, closed, source, sha256) for i, closed in enumerate(self._done)]
+        if split:
+            pieces = [p for seg, c in zip(whole, self._done, strict=True) for p in _split(seg, _lookup(c))]
+            return [replace(p, index=i) for i, p in enumerate(pieces)]
+        out = []
+        for segment, closed in zip(whole, self._done, strict=True):
+            parts = _split(segment, _lookup(closed))
+            out.append(replace(segment, pieces=tuple(parts)) if len(parts) > 1 else segment)
+        return out
+
+    def _frame(self, frame: Observation) -> None:
+        pending = self._pending
+        while pending and pending[0].t_s < frame.t_s and self._current is not None:
+            pending.popleft().network = self._current
+        first_pose = self._first_pose
+        for name in frame.poses:
+            if name not in first_pose:
+                first_pose[name] = frame.poses[name]
+        network = update(self._network, frame, self._header, self._predicates)
+        self._network = network
+        while pending and pending[0].t_s < frame.t_s:  # instants before the first frame get the first frame
+            pending.popleft().network = network
+        segment = self._open
+        if segment is not None:
+            if network.gripper_closed != self._closed and self._gripper in network.poses:
+                pose = network.poses[self._gripper]
+                segment.waypoints.append(Waypoint(frame.t_s, pose, network.gripper_closed, "gripper"))
+                self._want(segment, frame.t_s)
+                segment.wants_button = True
+            if segment.before is None:
+                segment.before, segment.closed_at_start = network, self._closed
+        self._current, self._closed = network, network.gripper_closed
+
+    def _button(self, event: Event) -> None:
+        segment, current = self._open, self._current
+        if segment is None or current is None or self._gripper not in current.poses:
+            return
+        segment.waypoints.append(Waypoint(event.t_s, current.poses[self._gripper], current.gripper_closed, "button"))
+        if segment.wants_button:
+            self._want(segment, event.t_s)
+            segment.wants_button = False
+
+    def _want(self, segment: _Open, t_s: float) -> None:
+        if t_s not in segment.instants:
+            instant = segment.instants[t_s] = _Instant(t_s)
+            self._pending.append(instant)
+
+    def _stop(self, event: Event) -> None:
+        segment, current = self._open, self._current
+        self._open = None
+        if segment is None or current is None or segment.before is None:
+            return  # a malformed log: the reader raises its error at the end
+        before = _backfill(segment.before, current, self._first_pose, self._header, self._predicates)
+        self._done.append(
+            _Closed(
+                segment.t_start_s,
+                event.t_s,
+                segment.line,
+                before,
+                current,
+                tuple(segment.waypoints),
+                segment.closed_at_start,
+                segment.instants,
             )
-            start = None
-    return out
+        )
+
+    def _segment(self, index: int, closed: _Closed, source: str, sha256: str) -> Segment:
+        return Segment(
+            index,
+            source,
+            sha256,
+            self._header,
+            closed.t_start_s,
+            closed.t_stop_s,
+            closed.before,
+            closed.after,
+            closed.waypoints,
+            closed.closed_at_start,
+            closed.line,
+        )
+
+
+def _lookup(closed: _Closed) -> Callable[[float], SemanticNetwork]:
+    def network_at_cut(t_s: float) -> SemanticNetwork:
+        network = closed.instants[t_s].network
+        assert network is not None  # every instant is settled by the end of the log
+        return network
+
+    return network_at_cut
 
 
 def _backfill(
-    before: SemanticNetwork, after: SemanticNetwork, log: DemoLog, predicates: PredicateSet | None
+    before: SemanticNetwork,
+    after: SemanticNetwork,
+    first_pose: Mapping[str, Pose],
+    header: Header,
+    predicates: PredicateSet | None,
 ) -> SemanticNetwork:
     """G_k completed with the nodes first seen during the segment, at their first observed pose.
 
@@ -188,14 +332,9 @@ def _backfill(
     missing = set(after.nodes) - set(before.nodes)
     if not missing:
         return before
-    first: dict[str, Pose] = {}
-    for record in log.records:
-        if isinstance(record, Observation):
-            for name in missing - set(first):
-                if name in record.poses:
-                    first[name] = record.poses[name]
+    first = {name: first_pose[name] for name in first_pose if name in missing}
     seen = Observation(before.t_s, FrozenMap(first), before.gripper_closed)
-    return update(before, seen, log.header, predicates)
+    return update(before, seen, header, predicates)
 
 
 def split_at_gripper(segment: Segment, timeline: list[tuple[float, SemanticNetwork]]) -> list[Segment]:
@@ -208,6 +347,12 @@ def split_at_gripper(segment: Segment, timeline: list[tuple[float, SemanticNetwo
     Returns:
         The parts, in time order.
     """
+    times = [t for t, _ in timeline]
+    return _split(segment, lambda t: timeline[max(bisect_right(times, t) - 1, 0)][1])
+
+
+def _split(segment: Segment, network_at_cut: Callable[[float], SemanticNetwork]) -> list[Segment]:
+    """:func:`split_at_gripper`, with the network after the latest frame at or before a cut given."""
     changes = [i for i, w in enumerate(segment.waypoints) if w.cause == "gripper"]
     if len(changes) < 2:
         return [segment]
@@ -215,13 +360,12 @@ def split_at_gripper(segment: Segment, timeline: list[tuple[float, SemanticNetwo
     for here, after in pairwise(changes):
         between = [w for w in segment.waypoints[here + 1 : after] if w.cause == "button"]
         cuts.append(between[0].t_s if between else segment.waypoints[here].t_s)
-    times = [t for t, _ in timeline]
     bounds = [segment.t_start_s, *cuts, segment.t_stop_s]
     parts: list[Segment] = []
     closed = segment.closed_at_start
     for t0, t1 in pairwise(bounds):
-        before = segment.before if t0 == segment.t_start_s else timeline[max(bisect_right(times, t0) - 1, 0)][1]
-        after_net = segment.after if t1 == segment.t_stop_s else timeline[max(bisect_right(times, t1) - 1, 0)][1]
+        before = segment.before if t0 == segment.t_start_s else network_at_cut(t0)
+        after_net = segment.after if t1 == segment.t_stop_s else network_at_cut(t1)
         first = t0 == segment.t_start_s
         waypoints = tuple(w for w in segment.waypoints if (first and w.t_s <= t1) or (not first and t0 < w.t_s <= t1))
         parts.append(

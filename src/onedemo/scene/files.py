@@ -8,14 +8,22 @@ goal states of planning problems mean exactly what they mean in a demonstration.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 from onedemo.errors import LogError
 from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
-from onedemo.jsonfile import dumps, is_number, read_text, write_atomic
+from onedemo.jsonfile import (
+    FILE_MAX_BYTES,
+    LOG_MAX_BYTES,
+    check_input_file,
+    dumps,
+    is_number,
+    loads_checked,
+    read_text,
+    write_atomic,
+)
 from onedemo.scene.codec import (
     DEMO_FORMAT,
     SCENE_FORMAT,
@@ -47,20 +55,19 @@ def read_scene(path: Path | str) -> Scene:
         LogError: The file is unreadable or malformed.
     """
     path = Path(path)
-    text = read_text(path, LogError)
-    try:
-        value = json.loads(text)
-    except json.JSONDecodeError:
-        value = None
-    if isinstance(value, dict) and value.get("format") == SCENE_FORMAT:
+    check_input_file(path, LogError, LOG_MAX_BYTES)
+    with path.open("rb") as handle:
+        head = handle.read(4096).decode("utf-8", errors="replace")
+    first = head.lstrip("\ufeff \t\r\n").split("\n", 1)[0]
+    if DEMO_FORMAT not in first:  # not a log's header line: the file must be one scene document
+        value = loads_checked(read_text(path, LogError, FILE_MAX_BYTES), path, LogError)
+        if not isinstance(value, dict):
+            raise LogError(str(path), 1, f"expected a scene as one JSON object, found {type(value).__name__}")
         header = parse_header(value, path, 1, (SCENE_FORMAT,))
         t = value.get("t", 0.0)
         if not is_number(t):
             raise LogError(str(path), 1, f"field 't': expected a number, found {t!r}")
         return Scene(str(path), header, parse_frame(value, path, 1, header, False, float(t)))
-    first = text.lstrip().split("\n", 1)[0]
-    if SCENE_FORMAT in first and DEMO_FORMAT not in first:
-        raise LogError(str(path), 1, "expected a scene as one JSON object, found invalid JSON")
     header, records, _, _ = read_records(path)
     poses: dict[str, Pose] = {}
     closed, t = False, 0.0

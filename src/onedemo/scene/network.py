@@ -3,12 +3,18 @@
 A :class:`Triplet` is one labelled arc ⟨η, μ, f(η, μ)⟩ (or a unary fact ⟨η, f(η)⟩): a label and the nodes it
 relates, in order. A :class:`SemanticNetwork` is an immutable value holding the nodes seen so far, their
 latest poses, the gripper state and Π_k; :func:`onedemo.scene.update.update` maps it to the next one.
+
+Π_k may be given as a frozenset of triplets or as a :class:`FactSource`: the update function hands over its
+truth matrices, and the triplets are made from them the first time ``facts`` is read (most networks of a long
+demonstration are only the input of the next update and never are). Either way ``facts`` reads as the
+frozenset, and equality, ``repr`` and :func:`dataclasses.replace` see only that.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Protocol
 
 from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
@@ -24,6 +30,40 @@ class Triplet:
 
     def __str__(self) -> str:
         return "(" + " ".join((self.label, *self.nodes)) + ")"
+
+
+class FactSource(Protocol):
+    """Π_k kept in another form (the update's truth matrices), made into triplets on demand."""
+
+    def triplets(self) -> frozenset[Triplet]:
+        """Π_k as triplets."""
+        ...
+
+
+class _Facts:
+    """The ``facts`` field: stores a frozenset or a :class:`FactSource`, reads as the frozenset (made once)."""
+
+    def __get__(self, network: object, owner: type | None = None) -> frozenset[Triplet]:
+        if network is None:
+            return frozenset()  # the field's default, as dataclasses ask for it
+        state = network.__dict__
+        made = state.get("_facts")
+        if made is None:
+            made = state["_facts_source"].triplets()
+            state["_facts"] = made
+        return made  # type: ignore[no-any-return]
+
+    def __set__(self, network: object, value: frozenset[Triplet] | FactSource) -> None:
+        if isinstance(value, frozenset):
+            network.__dict__.update(_facts=value, _facts_source=None)
+        else:
+            network.__dict__.update(_facts=None, _facts_source=value)
+
+
+def fact_source(network: SemanticNetwork) -> FactSource | None:
+    """The source ``network``'s facts were given as, or ``None`` when they were given as triplets."""
+    source: FactSource | None = network.__dict__.get("_facts_source")
+    return source
 
 
 def _no_nodes() -> Mapping[str, Node]:
@@ -44,7 +84,8 @@ class SemanticNetwork:
         nodes: The nodes in the network (a node enters once it has a pose), by name.
         poses: The latest pose of every node in the network.
         gripper_closed: The latest gripper state.
-        facts: Π_k, every triplet true at k, static type facts included.
+        facts: Π_k, every triplet true at k, static type facts included (given as a frozenset or a
+            :class:`FactSource`; always read as the frozenset).
     """
 
     t_s: float = 0.0
@@ -52,7 +93,7 @@ class SemanticNetwork:
     nodes: Mapping[str, Node] = field(default_factory=_no_nodes)
     poses: Mapping[str, Pose] = field(default_factory=_no_poses)
     gripper_closed: bool = False
-    facts: frozenset[Triplet] = frozenset()
+    facts: _Facts = _Facts()
 
     def holds(self, label: str, *nodes: str) -> bool:
         """Whether ``label(nodes…)`` is in Π_k."""

@@ -24,6 +24,7 @@ import re
 from pathlib import Path
 
 from onedemo.errors import InputError
+from onedemo.names import PDDL_KEYWORDS
 from onedemo.scene.predicates import MEASURES, PredicateSet, default_predicates, measured_relation
 from onedemo.scene.yamlfile import Fields, load_yaml_map
 
@@ -46,7 +47,8 @@ def load_predicates(path: Path | str) -> PredicateSet:
     derived = {d.name for d in predicates.derived}
     for item in top.items("relations"):
         name = item.string("name")
-        if not _NAME.match(name) or name in derived or name.startswith("is_a_") or name == "is_an_object":
+        reserved = name in derived or name in PDDL_KEYWORDS or name.startswith("is_a_") or name == "is_an_object"
+        if not _NAME.match(name) or reserved:
             raise item.fail("name", f"expected a lower-case predicate name of a relation, found {name!r}")
         kinds = item.raw("kinds", "two node kinds or classes")
         if not (isinstance(kinds, list) and len(kinds) == 2 and all(isinstance(k, str) and k for k in kinds)):

@@ -4,7 +4,9 @@ Every spatial relation is a conjunction of conditions ``measure(a, b) <= thresho
 *enter* and an *exit* threshold: the relation becomes true when every measure is within its enter threshold
 and, once true, stays true while every measure is within its exit threshold (the hysteresis of the paper's
 Fig. 3). Measures are evaluated for all candidate pairs at once with numpy (``measure``); each also has a
-plain per-pair version (``naive``) kept as the reference the vectorised one is tested against.
+plain per-pair version (``naive``) kept as the reference the vectorised one is tested against. A spatial
+measure also bounds how far apart two nodes can be while it holds (:func:`reach`), so the update evaluates a
+relation only on the pairs whose boxes are that near.
 
 Relations are evaluated in registry order, and a measure may read the relations already evaluated in the
 same update: "a not held" reads ``is_holding``. Derived predicates (``is_gripper_empty``, ``is_spot_empty``,
@@ -201,10 +203,11 @@ def _gap_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
 
 
 def _no_overlap_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
-    lo = np.maximum(sa.position[ia, :2] - sa.half[ia, :2], sa.position[ib, :2] - sa.half[ib, :2])
-    hi = np.minimum(sa.position[ia, :2] + sa.half[ia, :2], sa.position[ib, :2] + sa.half[ib, :2])
-    inter = np.prod(np.clip(hi - lo, 0.0, None), axis=1)
-    area = 4.0 * np.minimum(np.prod(sa.half[ia, :2], axis=1), np.prod(sa.half[ib, :2], axis=1))
+    low, high = sa.xy_low, sa.xy_high  # position -/+ half, as in the per-pair twin
+    side = np.minimum(high[ia], high[ib]) - np.maximum(low[ia], low[ib])
+    inter = np.maximum(side[:, 0], 0.0) * np.maximum(side[:, 1], 0.0)
+    footprint = sa.footprint
+    area = 4.0 * np.minimum(footprint[ia], footprint[ib])
     fraction = np.divide(inter, area, out=np.zeros_like(inter), where=area > 0)
     return np.asarray(1.0 - fraction)
 
@@ -255,6 +258,48 @@ def _not_held() -> Condition:
     return Condition("not held by the gripper", _held_v, _held_n, 0.0, 0.0)
 
 
+def _within(threshold: float) -> float:
+    return threshold
+
+
+def _overlapping(threshold: float) -> float:
+    return 0.0 if threshold < 1.0 else math.inf
+
+
+def _near_spot(threshold: float) -> float:
+    return 1.5 * max(threshold, 0.0)  # the spot's xy rectangle grown by the threshold, rotated: within √2 of it
+
+
+_REACH: Mapping[VectorMeasure, tuple[Callable[[float], float], bool]] = {
+    _distance_v: (_within, False),  # the centres are within the threshold, so the boxes are too, on each axis
+    _xy_distance_v: (_within, False),
+    _no_overlap_v: (_overlapping, False),  # below 1 the footprints overlap
+    _outside_spot_v: (_near_spot, True),  # only for a spot whose z axis is vertical: else a's centre may be far
+}
+
+
+def reach(condition: Condition) -> tuple[float, bool]:
+    """The largest gap between the xy boxes of a and b at which ``condition`` can hold in the update.
+
+    The gap is the larger of the x and y distances between the two world-axis-aligned boxes (0 when they
+    overlap). The condition holds only while its measure is within its enter or its exit threshold, so for a
+    spatial measure a pair farther apart cannot satisfy it and the update skips the pair.
+
+    Args:
+        condition: One condition of a relation.
+
+    Returns:
+        The gap in metres (``inf`` when the measure is not spatial, is a user's, or a threshold is not a
+        number), and whether the bound holds only when b's z axis is vertical (a pair with a tilted b is
+        always measured).
+    """
+    bound = _REACH.get(condition.measure)
+    if bound is None or math.isnan(condition.enter) or math.isnan(condition.exit):
+        return math.inf, False
+    gap, upright = bound
+    return gap(max(condition.enter, condition.exit)), upright
+
+
 MEASURES: Mapping[str, tuple[str, VectorMeasure, PairMeasure]] = {
     "gripper_closed": ("gripper closed", _open_v, _open_n),
     "distance": ("distance between the centres", _distance_v, _distance_n),
@@ -267,6 +312,19 @@ MEASURES: Mapping[str, tuple[str, VectorMeasure, PairMeasure]] = {
 }
 """The measures a user relation may combine, by name: ``(words, vectorised, per pair)``, each true while
 ``measure <= threshold``."""
+
+
+_PAIR_LOCAL = frozenset(vector for _, vector, _ in MEASURES.values())
+
+
+def is_pair_local(condition: Condition) -> bool:
+    """Whether the condition's measure of (a, b) reads only what concerns the pair.
+
+    That is the geometry of a and b, the gripper state, the table height and the relations evaluated before
+    it: every measure of :data:`MEASURES` does; a user's measure may read anything. The update reuses such a
+    relation's truth when none of what it reads changed, and measures it only on the pairs still in question.
+    """
+    return condition.measure in _PAIR_LOCAL
 
 
 def measured_relation(

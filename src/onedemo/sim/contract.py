@@ -15,7 +15,6 @@ skill, in execution order, is step *i* of ``plan.json``.
 
 from __future__ import annotations
 
-import json
 import re
 from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
@@ -24,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from onedemo.errors import ProgramError
-from onedemo.jsonfile import read_text
+from onedemo.jsonfile import read_json
 from onedemo.names import original_name
 from onedemo.planning.contracts import contract_from_json
 from onedemo.planning.grounding import GroundAction, ground_step
@@ -69,10 +68,7 @@ def read_plan(path: Path | str) -> dict[str, Any]:
         ProgramError: The file is unreadable or not a JSON object with a ``steps`` list.
     """
     path = Path(path)
-    try:
-        value = json.loads(read_text(path, ProgramError))
-    except json.JSONDecodeError as err:
-        raise ProgramError(str(path), err.lineno, f"expected a plan as JSON, found invalid JSON ({err.msg})") from err
+    value = read_json(path, ProgramError)
     if not isinstance(value, dict) or not isinstance(value.get("steps"), list):
         raise ProgramError(str(path), 1, "field 'steps': expected a list of {skill, args, contract}")
     return value

@@ -1,8 +1,11 @@
 """Executing a generated DRL program in the physics cell, checking every skill step against the live scene.
 
 The program is checked and run by :mod:`onedemo.sim.interpreter`; its built-ins drive the cell: ``movel`` is a
-straight Cartesian move of the TCP, ``set_digital_output`` on the gripper's close or open channel
-(:class:`onedemo.codegen.drl.GripperIO`) closes or opens the gripper, ``wait`` runs the physics.
+straight Cartesian move of the TCP, ``set_digital_output`` switching the cell's close or open output on (at the
+level its polarity gives, :class:`onedemo.codegen.cell.GripperIO`) closes or opens the gripper, ``wait`` runs the
+physics. Before anything moves, the program is dry-run against the cell's bounds
+(:func:`onedemo.sim.interpreter.dry_run`: user-frame ids, speeds, workspace, simulated time), so a runaway
+program is refused at once, without spending its time in physics.
 
 **Which call is which step.** The planner's ``plan.json`` lists the steps with the original object names; the
 program's skill functions carry the skill names. The executor is given the steps as
@@ -25,7 +28,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 
-from onedemo.codegen.drl import GripperIO
+from onedemo.codegen.cell import CellConfig, default_cell
 from onedemo.geometry import Pose, posx_from_pose
 from onedemo.planning.grounding import facts_of
 from onedemo.scene.files import Scene
@@ -33,7 +36,7 @@ from onedemo.scene.network import SemanticNetwork
 from onedemo.scene.predicates import PredicateSet
 from onedemo.sim.cell import Cell
 from onedemo.sim.contract import StepBinding
-from onedemo.sim.interpreter import Interpreter, Posx, Program, Value, parse_program
+from onedemo.sim.interpreter import Bounds, Interpreter, Posx, Program, Value, dry_run, parse_program
 
 
 class Status(Enum):
@@ -108,13 +111,13 @@ class ExecutorConfig:
         speed_m_s: TCP speed of a ``movel`` without ``vel``.
         settle_s: Physics time after a step before its effects are checked.
         live_frames: Pass each step the objects' live poses instead of the program's posx values.
-        io: The gripper's digital outputs.
+        cell: The robot cell the program was generated for: the gripper's outputs, the caps, the workspace.
     """
 
     speed_m_s: float = 0.25
     settle_s: float = 0.2
     live_frames: bool = False
-    io: GripperIO = field(default_factory=GripperIO)
+    cell: CellConfig = field(default_factory=default_cell)
 
 
 StepCallback = Callable[[Cell, int], None]
@@ -138,11 +141,12 @@ class _CellRobot:
         self.cell.move_gripper(target, speed)
 
     def set_output(self, channel: int, value: int) -> None:
-        if value != 1:
-            return
-        if channel == self.config.io.close_channel:
+        io = self.config.cell.gripper
+        if channel in (io.close_channel, io.open_channel) and value != io.level(channel, True):
+            return  # switching an output off leaves the fingers where they are
+        if channel == io.close_channel:
             self.cell.close_gripper()
-        elif channel == self.config.io.open_channel:
+        elif channel == io.open_channel:
             self.cell.open_gripper()
 
     def wait(self, seconds: float) -> None:
@@ -266,17 +270,20 @@ def execute(
         The report; a failed check is an outcome, not an exception.
 
     Raises:
-        ProgramError: The program is outside the DRL subset or misuses a built-in (naming the line).
+        ProgramError: The program is outside the DRL subset, misuses a built-in or exceeds a bound of the cell
+            (naming the line); a dry run finds it before anything moves.
     """
     config = config or ExecutorConfig()
     checked = program if isinstance(program, Program) else parse_program(program)
+    bounds = Bounds(config.cell, config.speed_m_s)
+    dry_run(checked, bounds, cell.gripper_pose())
     checker = _Checker(cell, steps, config, on_step, predicates)
     t0_wall, t0_sim = time.perf_counter(), cell.t_s
     status, reason = Status.COMPLETED, f"all {len(steps)} steps ran and every check passed"
     reports = checker.done
     failed_step: int | None = None
     try:
-        Interpreter(checked, _CellRobot(cell, config), checker).run()
+        Interpreter(checked, _CellRobot(cell, config), checker, bounds, cell.gripper_pose()).run()
         if len(checker.done) < len(steps):
             missing = steps[len(checker.done)]
             status, failed_step = Status.MISMATCH, len(checker.done) + 1

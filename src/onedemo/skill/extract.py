@@ -23,6 +23,7 @@ from onedemo.skill.frames import held_object, nearest_frame, select_frame
 from onedemo.skill.lift import lift
 from onedemo.skill.model import FrameChoice, FramedWaypoint, Literal, MovedObject, Provenance, Skill
 from onedemo.skill.naming import skill_name, unique_name
+from onedemo.skill.pattern import PLACES
 
 MOVED_M = 0.01
 """An object of interest whose centre moved more than this between k and k+λ counts as moved."""
@@ -44,7 +45,7 @@ def extract(segment: Segment, taken: Collection[str] = (), name: str | None = No
     pi = pi_sets(*observed_facts(segment))
     nodes = {node.name: node for node in segment.header.nodes}
     cond = conditions(pi, method, segment.header.gripper.name)
-    focus = held_object(pi.plus) or held_object(pi.minus) or held_object(pi.same)
+    focus = held_object(pi.plus) or held_object(pi.minus) or held_object(pi.same) or moved_object(pi.plus)
     lifted = lift(cond, nodes, focus)
     pieces = segment.pieces if method.piecewise and method.frame == "tree" else ()
     if pieces:
@@ -109,6 +110,16 @@ def decisions(
         why = f", so the skill needs {' and '.join(needs)}" if needs else ""
         out.append(f"{node!r} takes part without changing a relation: it is a node of interest{why}")
     return tuple(out)
+
+
+def moved_object(added: frozenset[Triplet]) -> str | None:
+    """The object that arrives on a support (the first, sorted), for a skill that holds nothing at either end.
+
+    It is the object the skill acts on, so it comes first among the parameters, as the skill's name says it:
+    ``move_cube_from_cube_to_spot(gripper, green, red, spot_3)`` moves green.
+    """
+    moved = sorted(t.nodes[0] for t in added if t.label in PLACES)
+    return moved[0] if moved else None
 
 
 def observed_facts(segment: Segment) -> tuple[frozenset[Triplet], frozenset[Triplet]]:

@@ -56,7 +56,7 @@ def select_frame(pi: PiSets, before: SemanticNetwork, after: SemanticNetwork, va
             "k",
             before.t_s,
             f"the gripper grasped {grasped!r}: the motion is relative to where it was at the start",
-            (str(fact),),
+            (fact_text(fact),),
             before.poses[grasped],
         )
     carried = held_object(pi.same)
@@ -79,7 +79,7 @@ def _near(
     )
     held = next(t for t in sorted(pi.minus | pi.same) if t.label == HOLDING and t.nodes[1] == obj)
     if not candidates:
-        return _world(after, f"{why} but it ends near no other node", (str(held),))
+        return _world(after, f"{why} but it ends near no other node", (fact_text(held),))
     obj_pose = after.poses[obj]
     best = min(candidates, key=lambda t: (after.poses[_other(t, obj)].distance_to(obj_pose), t))
     node = _other(best, obj)
@@ -93,9 +93,15 @@ def _near(
         "k+lambda",
         after.t_s,
         reason,
-        (str(held), str(best)),
+        (fact_text(held), fact_text(best)),
         after.poses[node],
     )
+
+
+def fact_text(triplet: Triplet) -> str:
+    """A fact as ``(label node…)`` for a record's explanation, each name on one line (control characters escaped)."""
+    names = (n if n.isprintable() else n.encode("unicode_escape").decode("ascii") for n in triplet.nodes)
+    return "(" + " ".join((triplet.label, *names)) + ")"
 
 
 def _other(triplet: Triplet, node: str) -> str:

@@ -1,0 +1,132 @@
+"""Learning from a long log: time and peak memory against parsing the same file with the ``json`` module alone.
+
+The log is the paper's cell taught by the kinematic teacher (unstack, place, pick, stack), stretched to
+``--frames`` frames by long idle stretches between the segments, the way a nine-hour recording at 30 Hz is
+mostly the cell standing still. Each measurement runs in a fresh subprocess, so its peak resident memory
+(``ru_maxrss``) is its own:
+
+- ``json``: ``json.loads`` of every line, nothing kept: the floor any reader of this file pays;
+- ``learn``: ``segments_of_file`` (one pass: validate, ground every frame, keep what the segments need) and
+  ``learn_segments``, the work of ``onedemo learn`` without writing the library;
+- ``read_log`` (with ``--compare``): the same through ``segments(read_log(path))``, which holds every record.
+
+Times are also given as the ratio to ``json`` measured in the same run, which is what stays comparable on a
+loaded machine. Run: ``.venv/bin/python bench/bench_learn_scale.py [--frames 1000000] [--compare] [--repeat 1]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from onedemo.demo.synthetic import KinematicTeacher
+from onedemo.demo.teacher import teach_paper_skills
+from onedemo.scene.cells import paper_cell
+from onedemo.scene.codec import DEMO_FORMAT, Event, event_json, frame_json, header_json
+from onedemo.scene.model import Observation
+
+MEASURE = {
+    "json": """
+import json, sys
+with open(sys.argv[1], encoding="utf-8") as handle:
+    for line in handle:
+        json.loads(line)
+""",
+    "learn": """
+import sys
+from onedemo.app.learn import learn_segments
+from onedemo.demo.segment import segments_of_file
+skills = learn_segments(segments_of_file(sys.argv[1]))
+assert len(skills) == 4, skills
+""",
+    "read_log": """
+import sys
+from onedemo.app.learn import learn_segments
+from onedemo.demo.log import read_log
+from onedemo.demo.segment import segments
+skills = learn_segments(segments(read_log(sys.argv[1])))
+assert len(skills) == 4, skills
+""",
+}
+TIMED = """
+import resource, runpy, sys, time
+start = time.perf_counter()
+exec(compile(sys.argv[2], "<measure>", "exec"), {"__name__": "__measure__"})
+spent = time.perf_counter() - start
+print(spent, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+"""
+
+
+def write_long_log(path: Path, frames: int) -> int:
+    """Writes the paper's demonstration with idle stretches up to about ``frames`` frames; returns the count."""
+    header, poses = paper_cell()
+    teacher = KinematicTeacher(header, poses)
+    teach_paper_skills(teacher, pause_s=0.5)
+    taught = sum(isinstance(r, Observation) for r in teacher.records)
+    stops = sum(isinstance(r, Event) and r.kind == "stop" for r in teacher.records)
+    idle = max(0, frames - taught) // (stops + 1)
+    written, offset_s, last = 0, 0.0, None
+    with path.open("w", encoding="utf-8") as out:
+        out.write(json.dumps(header_json(header, DEMO_FORMAT), sort_keys=True) + "\n")
+
+        def still(count: int) -> None:
+            nonlocal written, offset_s
+            assert last is not None
+            for _ in range(count):
+                offset_s += 1 / 30
+                frame = Observation(round(last.t_s + offset_s, 6), last.poses, last.gripper_closed)
+                out.write(json.dumps(frame_json(frame), sort_keys=True) + "\n")
+                written += 1
+
+        for record in teacher.records:
+            if isinstance(record, Event):
+                out.write(json.dumps(event_json(Event(round(record.t_s + offset_s, 6), record.kind))) + "\n")
+                if record.kind == "stop":
+                    still(idle)
+                continue
+            last = record
+            frame = Observation(round(record.t_s + offset_s, 6), record.poses, record.gripper_closed)
+            out.write(json.dumps(frame_json(frame), sort_keys=True) + "\n")
+            written += 1
+        still(max(0, frames - written))
+    return written
+
+
+def measure(kind: str, path: Path) -> tuple[float, float]:
+    """Seconds and peak resident memory in MB of one measurement, in a fresh process."""
+    done = subprocess.run(
+        [sys.executable, "-c", TIMED, str(path), MEASURE[kind]], check=True, capture_output=True, text=True
+    )
+    seconds, peak_kb = done.stdout.split()
+    return float(seconds), int(peak_kb) / 1024
+
+
+def main() -> None:
+    """Prints the table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=20_000, help="frames in the log (default 20,000)")
+    parser.add_argument("--compare", action="store_true", help="also measure segments(read_log(path))")
+    parser.add_argument("--repeat", type=int, default=1, help="measure each this many times, keep the fastest")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "long.jsonl"
+        frames = write_long_log(path, args.frames)
+        size_mb = path.stat().st_size / 2**20
+        print(f"log: {frames} frames of the paper cell, {size_mb:.0f} MiB")
+        kinds = ["json", "learn", *(["read_log"] if args.compare else [])]
+        results: dict[str, tuple[float, float]] = {}
+        for kind in kinds:
+            runs = [measure(kind, path) for _ in range(args.repeat)]
+            results[kind] = (min(r[0] for r in runs), max(r[1] for r in runs))
+        reference = results["json"][0]
+        print(f"{'measure':>9} {'time s':>8} {'x json':>7} {'peak MB':>8} {'frames/s':>10}")
+        for kind, (seconds, peak_mb) in results.items():
+            print(f"{kind:>9} {seconds:>8.2f} {seconds / reference:>7.2f} {peak_mb:>8.0f} {frames / seconds:>10.0f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,8 @@
+a: &a ["lol", "lol", "lol", "lol"]
+b: &b [*a, *a, *a, *a]
+c: &c [*b, *b, *b, *b]
+relations:
+  - name: is_near
+    kinds: [cube, cube]
+    conditions:
+      - {measure: xy_distance, enter: 0.08, exit: 0.10}
