@@ -27,6 +27,10 @@ class InputError(OnedemoError):
         self.message = message
         super().__init__(f"{file}:{line}: {message}")
 
+    def __reduce__(self) -> tuple[type[InputError], tuple[str, int, str]]:
+        """Pickles with its three fields, so the error crosses from a worker process intact."""
+        return (type(self), (self.file, self.line, self.message))
+
 
 class LogError(InputError):
     """A demonstration log or scene file is malformed."""

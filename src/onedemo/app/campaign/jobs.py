@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from onedemo.app.plan import render_plan_folder
+from onedemo.errors import ProgramError
 from onedemo.planning.diagnose import Diagnosis
 from onedemo.planning.session import PlanReport, plan_task
 from onedemo.planning.task import PlanningTask, PlanResult
@@ -118,13 +119,21 @@ def execute(job: ExecutionJob) -> Runs:
     from onedemo.app.simulate import simulate_folder
     from onedemo.sim.executor import ExecutorConfig
 
-    files = render_plan_folder(job.report, job.init, job.goal)
+    try:
+        files = render_plan_folder(job.report, job.init, job.goal)
+    except ProgramError as err:  # a generated program that fails its own check: counted, and its reason kept
+        refused = Run(False, f"the generated program failed its check: {err.message}")
+        return Runs(refused, refused if job.closed_loop else None)
     runs: list[Run] = []
     with tempfile.TemporaryDirectory(prefix="onedemo-study-") as tmp:
         for name, text in files.items():
             (Path(tmp) / name).write_text(text, encoding="utf-8")
         for live in (False, True) if job.closed_loop else (False,):
-            result = simulate_folder(tmp, job.skills, ExecutorConfig(live_frames=live), images=False)
+            try:
+                result = simulate_folder(tmp, job.skills, ExecutorConfig(live_frames=live), images=False)
+            except ProgramError as err:
+                runs.append(Run(False, f"the executor refused the program: {err.message}"))
+                continue
             if result.reached:
                 runs.append(Run(True))
             elif not result.execution.ok:
