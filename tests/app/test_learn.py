@@ -103,3 +103,15 @@ def test_a_bad_predicates_file_is_one_line_naming_file_line_and_field(
     )
     assert "found 'closeness'" in err and len(err.splitlines()) == 1
     assert not (tmp_path / "lib").exists()
+
+
+def test_a_demo_without_the_camera_removes_the_files_of_a_camera_run(tmp_path: Path) -> None:
+    from onedemo.app.demo import CAMERA_FILES, teach
+
+    for name in CAMERA_FILES:
+        (tmp_path / name).write_text("from an earlier --camera run")
+    (tmp_path / "notes.txt").write_text("mine")
+    taught = teach(tmp_path, seed=0, camera=False)
+    assert len(taught.skills) == 4
+    assert not any((tmp_path / name).exists() for name in CAMERA_FILES)
+    assert (tmp_path / "notes.txt").exists()

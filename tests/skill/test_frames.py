@@ -175,3 +175,9 @@ def learn_split(tmp_path: Path, script: str) -> list[Skill]:
     path = tmp_path / "split.jsonl"
     write_log(path, header, teacher.records)
     return [extract(s) for s in segments(read_log(path), split=True)]
+
+
+def test_a_move_skill_takes_the_moved_cube_first_as_its_name_says(tmp_path: Path) -> None:
+    (move,) = learn(tmp_path, "pick_and_place red green")
+    assert move.name == "move_cube_from_spot_to_cube"
+    assert [p.node for p in move.parameters] == ["gripper", "red", "green", "spot_2"]

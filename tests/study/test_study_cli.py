@@ -23,10 +23,14 @@ def test_a_quick_study_writes_a_consistent_report(tmp_path: Path, capsys: pytest
             "1",
             "--planner",
             "pyperplan",
+            "--json",
         ]
     )
     assert code == 0
     report = json.loads((out / "report.json").read_text())
+    printed = capsys.readouterr()
+    assert json.loads(printed.out) == report  # --json: report.json on stdout, and nothing else there
+    assert "planner: pyperplan (optimal, A* with LM-cut)" in printed.err
     overall = report["overall"]
     assert overall["problems"] == 3 * (3 * 3 - 3)
     for key in ("planning_success", "plan_valid", "execution_success"):
@@ -61,7 +65,6 @@ def test_a_quick_study_writes_a_consistent_report(tmp_path: Path, capsys: pytest
     assert format_markdown(report) == (out / "report.md").read_text()
     assert (out / "volunteers.png").read_bytes().startswith(b"\x89PNG")
     assert (out / "ablations.png").read_bytes().startswith(b"\x89PNG")
-    assert "Table 4 analogue" in capsys.readouterr().out
 
 
 def test_a_study_with_an_unknown_variant_is_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
