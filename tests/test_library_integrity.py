@@ -27,7 +27,9 @@ from onedemo.demo.log import write_log
 from onedemo.demo.synthetic import KinematicTeacher
 from onedemo.demo.teacher import teach_paper_skills
 from onedemo.errors import LibraryError
-from onedemo.library import JOURNAL_FILE, LOCK_FILE, STAGING_PREFIX, load_library, locked
+from onedemo.library import load_library, locked
+from onedemo.library.commit import JOURNAL_FILE, STAGING_PREFIX
+from onedemo.library.lock import LOCK_FILE
 from onedemo.scene.cells import paper_cell
 from onedemo.skill.conditions import PAPER
 

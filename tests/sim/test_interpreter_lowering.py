@@ -16,21 +16,21 @@ from onedemo.demo.segment import segments
 from onedemo.errors import ProgramError
 from onedemo.geometry import Pose
 from onedemo.sim import interpreter
-from onedemo.sim.interpreter import (
+from onedemo.sim.interpreter import Interpreter
+from onedemo.sim.lowering import parse_program
+from onedemo.sim.program_form import (
     Assign,
     Call,
     Const,
     Docstring,
     ExprStmt,
     FunctionDef,
-    Interpreter,
     Keyword,
     Name,
     Pass,
     Program,
-    Value,
-    parse_program,
 )
+from onedemo.sim.program_values import Value
 from onedemo.skill.extract import extract
 
 TYPED_FORM = (Const, Name, Keyword, Call, Pass, Docstring, Assign, ExprStmt, FunctionDef)

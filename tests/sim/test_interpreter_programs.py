@@ -22,13 +22,10 @@ from onedemo.planning.task import Step
 from onedemo.scene.files import scene_network
 from onedemo.sim.cell import Cell
 from onedemo.sim.executor import ExecutorConfig, execute
-from onedemo.sim.interpreter import (
-    FIRST_USER_FRAME,
-    Interpreter,
-    check_drl_program,
-    check_programs,
-    parse_program,
-)
+from onedemo.sim.interpreter import Interpreter
+from onedemo.sim.lowering import parse_program
+from onedemo.sim.program_bounds import FIRST_USER_FRAME
+from onedemo.sim.program_check import check_drl_program, check_programs
 from onedemo.skill.extract import extract
 from onedemo.skill.model import Literal, Skill
 from planning.tabletop import paper_scenes

@@ -10,7 +10,8 @@ from onedemo.app.scenarios import tower_poses
 from onedemo.errors import ProgramError
 from onedemo.sim.cell import Cell
 from onedemo.sim.executor import execute
-from onedemo.sim.interpreter import MAX_PROGRAM_S, parse_program
+from onedemo.sim.lowering import parse_program
+from onedemo.sim.program_bounds import MAX_PROGRAM_S
 
 MOVE = "movel(posx(400, 0, 200, 0, 180, 0), {}ref=DR_WORLD)\n"
 

@@ -19,7 +19,7 @@ from onedemo.demo.teacher import teach_paper_skills
 from onedemo.errors import LibraryError
 from onedemo.library import load_library
 from onedemo.scene.cells import paper_cell
-from onedemo.skill.model import RecordError, skill_from_json
+from onedemo.skill.record import RecordError, skill_from_json
 
 ENUMS = "released, grasped, held_near, world, nearest"
 

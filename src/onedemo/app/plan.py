@@ -32,7 +32,7 @@ from onedemo.planning.task import Step
 from onedemo.scene.files import Scene, format_scene, read_scene
 from onedemo.scene.model import OBJECT
 from onedemo.scene.predicates import default_predicates
-from onedemo.sim.interpreter import check_programs
+from onedemo.sim.program_check import check_programs
 from onedemo.skill.model import Skill
 
 PLAN_FILES = ("plan.txt", "plan.json", "program.drl", "program.script")

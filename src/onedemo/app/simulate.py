@@ -31,7 +31,7 @@ from onedemo.scene.predicates import PredicateSet
 from onedemo.sim.cell import Cell
 from onedemo.sim.contract import bindings_from_plan, goal_from_plan
 from onedemo.sim.executor import ExecutionReport, ExecutorConfig, execute
-from onedemo.sim.interpreter import parse_program
+from onedemo.sim.lowering import parse_program
 from onedemo.sim.render import RenderError, save_png
 from onedemo.skill.model import Skill
 

@@ -4,7 +4,7 @@ The program is checked and run by :mod:`onedemo.sim.interpreter`; its built-ins 
 straight Cartesian move of the TCP, ``set_digital_output`` switching the cell's close or open output on (at the
 level its polarity gives, :class:`onedemo.codegen.cell.GripperIO`) closes or opens the gripper, ``wait`` runs the
 physics. Before anything moves, the program is dry-run against the cell's bounds
-(:func:`onedemo.sim.interpreter.dry_run`: user-frame ids, speeds, workspace, simulated time), so a runaway
+(:func:`onedemo.sim.program_check.dry_run`: user-frame ids, speeds, workspace, simulated time), so a runaway
 program is refused at once, without spending its time in physics.
 
 **Which call is which step.** The planner's ``plan.json`` lists the steps with the original object names; the
@@ -36,7 +36,12 @@ from onedemo.scene.network import SemanticNetwork
 from onedemo.scene.predicates import PredicateSet
 from onedemo.sim.cell import Cell
 from onedemo.sim.contract import StepBinding
-from onedemo.sim.interpreter import Bounds, Interpreter, Posx, Program, Value, dry_run, parse_program
+from onedemo.sim.interpreter import Interpreter
+from onedemo.sim.lowering import parse_program
+from onedemo.sim.program_bounds import Bounds
+from onedemo.sim.program_check import dry_run
+from onedemo.sim.program_form import Program
+from onedemo.sim.program_values import Posx, Value
 
 
 class Status(Enum):
