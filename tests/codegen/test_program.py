@@ -52,3 +52,21 @@ def test_each_needed_skill_is_defined_once(program: Program) -> None:
 
 def test_drl_program_golden(program: Program) -> None:
     check_golden("planning/program.drl", format_drl_program(program))
+
+
+def test_a_placed_cube_is_predicted_where_it_leaves_the_gripper_as_this_plan_holds_it(paper_log: Path) -> None:
+    from onedemo.codegen.program import predict
+    from onedemo.geometry import TOOL_DOWN, Pose
+
+    place = next(s for s in (extract(seg) for seg in segments(read_log(paper_log))) if s.name == "place_cube_on_spot")
+    binding = {"gripper": "gripper", "cube": "red", "spot": "spot_3"}
+    gripper = Pose((0.40, 0.0, 0.20), TOOL_DOWN)
+    held = gripper @ Pose((0.012, 0.0, 0.0))  # this plan's grasp left the cube 12 mm off the TCP
+    spot = Pose((0.40, 0.15, 0.0))
+    after = predict(place, binding, {"gripper": gripper, "red": held, "spot_3": spot})["red"]
+    opening = next(w for w in place.waypoints if not w.closed)
+    released = spot @ opening.gripper2frame @ Pose((0.012, 0.0, 0.0))
+    assert np.allclose(after.position[:2], released.position[:2], atol=1e-9)
+    demonstrated = spot @ place.moved[0].object2frame
+    assert after.position[2] == demonstrated.position[2]  # resting height as demonstrated
+    assert np.hypot(*np.subtract(after.position[:2], demonstrated.position[:2])) > 0.01
