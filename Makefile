@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint typecheck bench golden clean
+.PHONY: demo teach test browser lint typecheck bench golden clean
 
 $(STAMP): pyproject.toml
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "error: $(PYTHON) not found; onedemo needs Python 3.11"; exit 2; }
@@ -16,7 +16,17 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/onedemo demo --out demo-out
 
-test: $(STAMP)
+teach: $(STAMP)
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/onedemo teach --library teach-library
+
+# the browser test needs Debian's chromium: installed here when missing and possible (root with apt), else skipped
+browser:
+	@command -v chromium >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    apt-get update && apt-get install -y chromium || echo "note: chromium could not be installed: the browser test will be skipped"; \
+	  else echo "note: chromium is missing and installing it needs root (apt-get install -y chromium): the browser test will be skipped"; fi; }
+
+test: $(STAMP) browser
 	$(BIN)/ruff check src tests bench
 	$(BIN)/ruff format --check src tests bench
 	$(BIN)/mypy
@@ -38,4 +48,4 @@ golden: $(STAMP)
 	ONEDEMO_REGEN_GOLDEN=1 $(BIN)/pytest -k golden
 
 clean:
-	rm -rf $(VENV) demo-out .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) demo-out teach-library .pytest_cache .mypy_cache .ruff_cache

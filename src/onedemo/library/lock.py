@@ -10,6 +10,13 @@ meanwhile (a failed first learn removes the folder it created) is never trusted:
 again. The lock is reentrant within a thread (a learn reads and saves the library while holding it): a thread-local
 table of the libraries held, by real path, makes a nested call hold nothing more. On release, a folder the call
 created and left holding only the lock file is removed again, so a learn that failed leaves no trace.
+
+**Ownership.** A long-running writer (``onedemo teach``) owns a library for its whole life with :func:`owned`: an
+exclusive non-blocking ``flock`` on ``LIB/.owner``, which holds the owner's process id. Another owner is refused
+at once, and so is an exclusive :func:`locked` from any other process (a ``learn``): it tests ``LIB/.owner`` with
+a non-blocking shared ``flock`` first and raises a :class:`LibraryError` naming the owning process instead of
+waiting. Readers (shared locks) are not affected, and the owning process itself (any of its threads) goes on
+taking :func:`locked` as usual.
 """
 
 from __future__ import annotations
@@ -27,11 +34,15 @@ from pathlib import Path
 from onedemo.errors import LibraryError
 
 LOCK_FILE = ".lock"
+OWNER_FILE = ".owner"
+"""Held by a process that owns the library for its whole life (``onedemo teach``), with its process id."""
 LOCK_TIMEOUT_S = 60.0
 """How long a learn waits for another one before it gives up."""
 _POLL_S = 0.05
 _HELD = threading.local()
 """The libraries this thread holds locked (real path → shared), so that :func:`locked` is reentrant."""
+_OWNED: set[str] = set()
+"""The libraries this process owns (real paths): its own exclusive locks are not refused."""
 
 
 def _tell_waiting(message: str) -> None:
@@ -67,6 +78,8 @@ def locked(
             raise RuntimeError(f"{path}: an exclusive lock was asked for while holding a shared one")
         yield
         return
+    if not shared and key not in _OWNED:
+        _refuse_if_owned(path)
     fd, created = _acquire(path, shared, timeout_s, on_wait)
     held[key] = shared
     try:
@@ -79,6 +92,75 @@ def locked(
                 path.rmdir()
         if fd is not None:
             os.close(fd)
+
+
+@contextmanager
+def owned(path: Path | str, by: str = "onedemo teach") -> Iterator[None]:
+    """Owns the library for the whole block: other processes' writers are refused at once, not made to wait.
+
+    The folder is made when missing. ``LIB/.owner`` is left in place afterwards (holding no lock, it refuses
+    nothing).
+
+    Args:
+        path: The library folder.
+        by: Who owns it, in words, for the message another process gets.
+
+    Raises:
+        LibraryError: Another process owns the library, or the folder cannot be written.
+    """
+    path = Path(path)
+    key = os.path.realpath(path)
+    if key in _OWNED:
+        raise LibraryError(str(path), 0, "expected a library this process does not own yet, found it owned")
+    _made_folder(path)
+    file = path / OWNER_FILE
+    try:
+        fd = os.open(file, os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError as err:
+        raise LibraryError(str(file), 0, f"expected a writable library folder, found {err.strerror}") from err
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        owner = _owner_text(fd)
+        os.close(fd)
+        raise LibraryError(
+            str(path), 0, f"expected a library no other process owns, found it in use by {owner}"
+        ) from None
+    os.ftruncate(fd, 0)
+    os.write(fd, f"{os.getpid()} {by}\n".encode())
+    _OWNED.add(key)
+    try:
+        yield
+    finally:
+        _OWNED.discard(key)
+        os.close(fd)
+
+
+def _refuse_if_owned(path: Path) -> None:
+    """Raises at once when another process owns the library (:func:`owned`)."""
+    try:
+        fd = os.open(path / OWNER_FILE, os.O_RDONLY)
+    except OSError:
+        return  # no owner file: nobody ever owned it
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        owner = _owner_text(fd)
+        raise LibraryError(
+            str(path), 0, f"expected a library no other process owns, found it in use by {owner}: stop it first"
+        ) from None
+    finally:
+        os.close(fd)
+
+
+def _owner_text(fd: int) -> str:
+    """Who owns the library, from the owner file: ``onedemo teach (process 1234)``."""
+    try:
+        text = os.pread(fd, 200, 0).decode("utf-8", errors="replace").strip()
+    except OSError:
+        text = ""
+    pid, _, by = text.partition(" ")
+    return f"{by or 'another process'} (process {pid})" if pid.isdigit() else "another process"
 
 
 def _held_by_this_thread() -> dict[str, bool]:

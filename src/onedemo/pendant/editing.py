@@ -1,0 +1,128 @@
+"""The library panel: every skill as a card, and the user's edits (rename, delete, strike out a precondition).
+
+Each edit is one read-modify-write of the library under its exclusive lock (:func:`onedemo.library.locked`):
+the library is loaded, changed, and saved whole and atomically with :func:`onedemo.app.learn.save_skills` (the
+records, the domain and the DRL functions re-rendered, the library's predicates kept), and then the edit is
+appended to the pendant's edit history (:class:`onedemo.pendant.cards.EditLog`) with the demonstrations of the
+skill it touched. A refused edit (an unknown skill, a name taken, a precondition the skill does not have) raises
+before anything is written.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from onedemo.app.learn import save_skills
+from onedemo.codegen.cell import CellConfig
+from onedemo.errors import LibraryError
+from onedemo.jsonfile import read_text
+from onedemo.library import DOMAIN_FILE, Library, load_library, locked
+from onedemo.names import user_skill_name
+from onedemo.pendant.cards import EditLog, provenance_json, skill_card
+from onedemo.pendant.refused import PendantError
+from onedemo.skill.explain import literal_words
+from onedemo.skill.model import Skill
+
+LOGS_DIR = "logs"
+"""Where the pendant saves each demonstration's log, inside the library."""
+
+Change = Callable[[Library], tuple[list[Skill], dict[str, Any]]]
+
+
+class LibraryEditor:
+    """The skills of one library as cards, and the user's edits of them.
+
+    Args:
+        library: The library folder.
+        words: Plain-words template of each predicate.
+        cell: The robot cell the DRL files are written for (``None``: the built-in one).
+    """
+
+    def __init__(self, library: Path, words: Mapping[str, str], cell: CellConfig | None = None) -> None:
+        self.library = library
+        self.words = words
+        self.cell = cell
+        self.edits = EditLog(library)
+
+    def cards(self, skills: list[Skill]) -> list[dict[str, Any]]:
+        """The cards of some skills, with their strikes."""
+        struck = self.edits.struck()
+        return [skill_card(s, self.words, struck.get(s.name)) for s in skills]
+
+    def library_doc(self) -> dict[str, Any]:
+        """``GET /api/library``: every skill as a card, the domain's text, the demonstration logs."""
+        lib = load_library(self.library, must_exist=False)
+        domain = self.library / DOMAIN_FILE
+        return {
+            "skills": self.cards(list(lib.skills)),
+            "domain": domain.read_text(encoding="utf-8") if domain.is_file() else "",
+            "logs": sorted(f"{LOGS_DIR}/{p.name}" for p in (self.library / LOGS_DIR).glob("*.jsonl")),
+        }
+
+    def rename(self, name: str, new: str) -> dict[str, Any]:
+        """Renames a skill (its record, its DRL function, the domain's action); the library as saved."""
+        try:
+            wanted = user_skill_name(new)
+        except ValueError as err:
+            raise PendantError(f"rename: {err}", 422) from err
+
+        def change(lib: Library) -> tuple[list[Skill], dict[str, Any]]:
+            skill = _skill(lib, name)
+            if wanted != name and wanted in lib.names:
+                raise PendantError(f"rename: expected a name no other skill has, found {wanted!r} taken", 409)
+            kept = [s for s in lib.skills if s.name != name] + [replace(skill, name=wanted)]
+            return kept, {"edit": "rename", "skill": name, "to": wanted, "demonstrations": provenance_json(skill)}
+
+        return self._edit(change)
+
+    def delete(self, name: str) -> dict[str, Any]:
+        """Deletes a skill; the library as saved."""
+
+        def change(lib: Library) -> tuple[list[Skill], dict[str, Any]]:
+            skill = _skill(lib, name)
+            kept = [s for s in lib.skills if s.name != name]
+            return kept, {"edit": "delete", "skill": name, "demonstrations": provenance_json(skill)}
+
+        return self._edit(change)
+
+    def strike(self, name: str, precondition: str) -> dict[str, Any]:
+        """Strikes a precondition out of a skill, recorded as a user edit with provenance; the library as saved."""
+        wanted = " ".join(precondition.split())
+
+        def change(lib: Library) -> tuple[list[Skill], dict[str, Any]]:
+            skill = _skill(lib, name)
+            found = [lit for lit in skill.preconditions if lit.pddl() == wanted]
+            if not found:
+                options = ", ".join(lit.pddl() for lit in skill.preconditions) or "none"
+                raise PendantError(f"strike: expected a precondition of {name!r} ({options}), found {wanted!r}", 422)
+            kept = [s for s in lib.skills if s.name != name]
+            kept.append(replace(skill, preconditions=tuple(lit for lit in skill.preconditions if lit != found[0])))
+            entry = {
+                "edit": "strike",
+                "skill": name,
+                "precondition": wanted,
+                "words": literal_words(found[0], self.words, {p.var: p.node for p in skill.parameters}),
+                "origin": found[0].origin,
+                "demonstrations": provenance_json(skill),
+            }
+            return kept, entry
+
+        return self._edit(change)
+
+    def _edit(self, change: Change) -> dict[str, Any]:
+        with locked(self.library):
+            current = load_library(self.library, must_exist=False)
+            skills, entry = change(current)
+            relations = read_text(current.predicates_file, LibraryError) if current.predicates_file else None
+            save_skills(self.library, skills, current.predicates, relations, self.cell)
+            self.edits.add(entry)
+        return self.library_doc()
+
+
+def _skill(lib: Library, name: str) -> Skill:
+    if name not in lib.names:
+        raise PendantError(f"expected a skill of the library, found {name!r}", 404)
+    return lib.skill(name)

@@ -1,0 +1,111 @@
+"""The live side of the pendant: the latest state document and camera image, handed from physics to the streams.
+
+The physics thread publishes into a :class:`Hub`; each stream (``/api/live`` server-sent events, ``/api/video``
+motion JPEG) waits on it for anything newer than what it sent last. A hub keeps only the latest state and the
+latest frame, each with a sequence number, so a slow reader skips to the newest instead of falling behind, and
+the thread that publishes never waits for a reader. :class:`FrameRenderer` draws the cell from its overview
+camera into a JPEG with one persistent MuJoCo renderer (made in the physics thread, where its OpenGL context
+lives); shadows and reflections are switched off, which makes a 640×480 frame several times cheaper to draw.
+"""
+
+from __future__ import annotations
+
+import io
+import threading
+from typing import Any
+
+import mujoco
+import numpy as np
+from PIL import Image
+
+from onedemo.sim.cell import Cell
+
+WIDTH, HEIGHT = 640, 480
+"""Size of the live image."""
+
+
+class Hub:
+    """The latest state document and the latest JPEG frame, each numbered, for any number of waiting readers."""
+
+    def __init__(self) -> None:
+        self._changed = threading.Condition()
+        self._state: dict[str, Any] | None = None
+        self._state_seq = 0
+        self._frame: bytes | None = None
+        self._frame_seq = 0
+        self.closed = False
+
+    def publish_state(self, doc: dict[str, Any]) -> None:
+        """Makes ``doc`` the latest state (its ``seq`` field is set here) and wakes the readers."""
+        with self._changed:
+            self._state_seq += 1
+            self._state = {**doc, "seq": self._state_seq}
+            self._changed.notify_all()
+
+    def publish_frame(self, jpeg: bytes) -> None:
+        """Makes ``jpeg`` the latest frame and wakes the readers."""
+        with self._changed:
+            self._frame_seq += 1
+            self._frame = jpeg
+            self._changed.notify_all()
+
+    def next_state(self, after: int, timeout_s: float) -> tuple[int, dict[str, Any] | None]:
+        """The latest state if it is newer than ``after`` (waiting up to ``timeout_s``), else ``None``."""
+        with self._changed:
+            self._changed.wait_for(lambda: self.closed or self._state_seq > after, timeout_s)
+            if self._state_seq > after and self._state is not None:
+                return self._state_seq, self._state
+            return after, None
+
+    def next_frame(self, after: int, timeout_s: float) -> tuple[int, bytes | None]:
+        """The latest frame if it is newer than ``after`` (waiting up to ``timeout_s``), else ``None``."""
+        with self._changed:
+            self._changed.wait_for(lambda: self.closed or self._frame_seq > after, timeout_s)
+            if self._frame_seq > after and self._frame is not None:
+                return self._frame_seq, self._frame
+            return after, None
+
+    @property
+    def frames(self) -> int:
+        """How many frames were published."""
+        return self._frame_seq
+
+    def close(self) -> None:
+        """Wakes every reader for good (the server is stopping)."""
+        with self._changed:
+            self.closed = True
+            self._changed.notify_all()
+
+
+class FrameRenderer:
+    """JPEG images of a cell from its ``overview`` camera, with one renderer kept for the cell's model.
+
+    Args:
+        cell: The cell to draw.
+        width: Image width in pixels.
+        height: Image height in pixels.
+        quality: JPEG quality.
+    """
+
+    def __init__(self, cell: Cell, width: int = WIDTH, height: int = HEIGHT, quality: int = 80) -> None:
+        self.cell = cell
+        self.quality = quality
+        self._renderer = mujoco.Renderer(cell.model, height, width)
+
+    def rgb(self) -> np.ndarray[Any, np.dtype[np.uint8]]:
+        """The current image as an RGB array."""
+        self._renderer.update_scene(self.cell.data, camera="overview")
+        flags = self._renderer.scene.flags
+        flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+        return np.asarray(self._renderer.render(), dtype=np.uint8)
+
+    def jpeg(self) -> bytes:
+        """The current image as JPEG bytes."""
+        buffer = io.BytesIO()
+        Image.fromarray(self.rgb()).save(buffer, format="JPEG", quality=self.quality)
+        return buffer.getvalue()
+
+    def close(self) -> None:
+        """Frees the renderer and its OpenGL context."""
+        self._renderer.close()

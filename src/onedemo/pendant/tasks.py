@@ -1,0 +1,151 @@
+"""The task panel: plan from the cell as it is to a goal, and run the plan in the live cell with every check.
+
+:func:`plan_goal` grounds the cell's current scene and the goal (PDDL facts, a goal scene, or both) and plans with
+the library's skills through :func:`onedemo.planning.session.plan_scenes` (a goal that can never hold is answered
+``invalid_goal`` before any planner runs; no plan comes with the missing-skill diagnosis), then writes the plan
+folder exactly as ``onedemo plan`` does (:func:`onedemo.app.plan.write_plan_folder`: ``program.drl``,
+``program.script``, ``plan.json``, …). :func:`plan_doc` tells the plan in words.
+
+:func:`run_plan` executes the folder's ``program.drl`` on a cell with :func:`onedemo.sim.executor.execute`: before
+and after each step the live network is grounded and the step's preconditions and effects checked. The goal is
+then judged as ``onedemo simulate`` judges it: the relational facts of the goal scene
+(:func:`onedemo.planning.problem.goal_triplets`) and the goal literals ``plan.json`` records must hold.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+from onedemo.app.plan import CELL_FILE, CellFile, step_words, write_plan_folder
+from onedemo.codegen.cell import load_cell
+from onedemo.errors import InputError, LibraryError
+from onedemo.jsonfile import read_text
+from onedemo.library import load_library
+from onedemo.pendant.refused import PendantError, error_text
+from onedemo.planning.problem import goal_triplets
+from onedemo.planning.session import PlanReport, plan_scenes
+from onedemo.planning.task import Step
+from onedemo.scene.codec import SCENE_FORMAT, frame_json, header_json
+from onedemo.scene.files import Scene, scene_network
+from onedemo.scene.network import Triplet
+from onedemo.scene.predicates import PredicateSet
+from onedemo.sim.cell import Cell
+from onedemo.sim.contract import bindings_from_plan, goal_from_plan
+from onedemo.sim.executor import ExecutorConfig, StepReport, execute
+from onedemo.sim.lowering import parse_program
+
+
+@dataclass(frozen=True)
+class PlannedTask:
+    """A plan made by the pendant: the report, what it was made from, and its folder."""
+
+    report: PlanReport
+    init: Scene
+    goal: Scene | None
+    goal_facts: str | None
+    folder: Path
+
+
+def plan_goal(
+    library: Path,
+    folder: Path,
+    init: Scene,
+    goal: Scene | None,
+    goal_facts: str | None,
+    planner: str,
+    timeout_s: float,
+    cell: CellFile | None = None,
+) -> PlannedTask:
+    """Plans from ``init`` to the goal with the library's skills and writes the plan folder.
+
+    Raises:
+        PendantError: No goal, a goal naming nodes the cell does not have, or bad goal facts (422).
+    """
+    if goal_facts is None and goal is None:
+        raise PendantError("plan: expected goal_facts or goal_scene, found neither", 422)
+    if goal is not None:
+        unknown = sorted({n.name for n in goal.header.nodes} - {n.name for n in init.header.nodes})
+        if unknown:
+            raise PendantError(f"goal_scene: expected the nodes of the cell, found {unknown[0]!r}", 422)
+    lib = load_library(library, must_exist=False)
+    try:
+        report = plan_scenes(
+            lib.skills, init, goal, goal_facts, planner=planner, timeout_s=timeout_s, predicates=lib.predicates
+        )
+        relations = read_text(lib.predicates_file, LibraryError) if lib.predicates_file else None
+        write_plan_folder(folder, report, init, goal, relations, cell)
+    except InputError as err:
+        raise PendantError(error_text(err), 422) from err
+    return PlannedTask(report, init, goal, goal_facts, folder)
+
+
+def plan_doc(plan: PlannedTask) -> dict[str, Any]:
+    """``POST /api/plan``'s answer: status, steps, reason, and the plan in words or the diagnosis."""
+    report = plan.report
+    by_name = {s.name: s for s in report.assembly.skills}
+    steps = report.result.steps if report.is_solved else ()
+    files = sorted(p.name for p in plan.folder.iterdir() if p.is_file()) if plan.folder.is_dir() else []
+    return {
+        "status": report.status,
+        "steps": [{"skill": s.skill, "args": list(s.original_args)} for s in steps],
+        "reason": report.reason,
+        "words": [step_words(s, by_name[s.skill]) for s in steps if s.skill in by_name],
+        "diagnosis": report.diagnosis.lines() if report.diagnosis is not None else [],
+        "goal": [g.pddl() for g in report.task.problem.goal],
+        "downloads": files,
+    }
+
+
+def run_plan(plan: PlannedTask, cell: Cell, library: Path, predicates: PredicateSet, replanned: bool) -> dict[str, Any]:
+    """Executes the plan folder's program on ``cell`` with every check and judges the goal; ``/api/run``'s answer.
+
+    Raises:
+        PendantError: The folder's program or plan is unreadable (422).
+    """
+    folder = plan.folder
+    lib = load_library(library, must_exist=False)
+    try:
+        program = parse_program(read_text(folder / "program.drl"), str(folder / "program.drl"))
+        steps = bindings_from_plan(folder / "plan.json", lib.skills, program.functions)
+        config = ExecutorConfig()
+        if (folder / CELL_FILE).is_file():  # the robot cell the programs were made for
+            config = replace(config, cell=load_cell(folder / CELL_FILE))
+        report = execute(cell, program, steps, config, predicates=predicates)
+    except InputError as err:
+        raise PendantError(error_text(err), 422) from err
+    goal = goal_literals(plan, predicates)
+    unmet = [str(f) if v else f"(not {f})" for f, v in goal if (f in report.network.facts) != v]
+    final = cell.scene("final.json")
+    return {
+        "goal_reached": report.ok and not unmet,
+        "status": report.status.value,
+        "reason": report.reason,
+        "unmet": unmet,
+        "replanned": replanned,
+        "steps": [_step_doc(s, plan.report.result.steps) for s in report.steps],
+        "final": {**header_json(final.header, SCENE_FORMAT), **frame_json(final.observation)},
+    }
+
+
+def goal_literals(plan: PlannedTask, predicates: PredicateSet) -> list[tuple[Triplet, bool]]:
+    """The goal as ``onedemo simulate`` judges it: the goal scene's relational facts and ``plan.json``'s literals."""
+    literals: set[tuple[Triplet, bool]] = set()
+    if plan.goal is not None:
+        literals.update((f, True) for f in goal_triplets(scene_network(plan.goal, predicates)))
+    literals.update(goal_from_plan(plan.folder / "plan.json") or [])
+    return sorted(literals)
+
+
+def _step_doc(step: StepReport, planned: Sequence[Step]) -> dict[str, Any]:
+    """One executed step as the page shows it: the plan's step, how it ended, the facts that failed."""
+    known = 0 < step.index <= len(planned)
+    return {
+        "skill": planned[step.index - 1].skill if known else step.step,
+        "args": list(planned[step.index - 1].original_args) if known else [],
+        "step": step.step,
+        "status": step.status.value,
+        "failed": [str(f) for f in step.failed],
+    }
