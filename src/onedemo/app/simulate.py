@@ -10,6 +10,14 @@ goal is the relational facts of ``DIR/goal.json`` grounded by the update functio
 whether every check passed and the goal holds) and, when offscreen rendering works, ``DIR/start.png`` and
 ``DIR/end.png`` (removing those of an earlier run otherwise). A ``DIR/predicates.yaml`` (the library's user
 relations, copied by ``onedemo plan``) grounds the cell and the goal as the skills were learned.
+
+With ``faults`` (``onedemo simulate DIR --faults slip,nudge,move,topple --fault-seed S``) the run is monitored
+and recovers (:func:`onedemo.app.recovery.run_recovering`): the seeded faults of :mod:`onedemo.sim.faults` act
+on the cell, every deviation is replanned from the observed scene with the library's skills, and
+``final.json`` gains ``recoveries`` (one entry per deviation: the step, the fault, the facts, the words, the new
+plan, the time), ``faults`` (what was injected) and, when the run stopped without the goal, ``person`` (what a
+person must do). ``recover`` alone monitors and recovers without injecting anything. Both need the skill
+library (``skills``): a new plan may use skills the first program did not.
 """
 
 from __future__ import annotations
@@ -19,6 +27,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from onedemo.app.plan import CELL_FILE
+from onedemo.app.recovery import Recovery, RecoveryConfig, run_recovering
 from onedemo.codegen.cell import load_cell
 from onedemo.errors import ProgramError
 from onedemo.jsonfile import dumps, read_text, write_atomic
@@ -31,6 +40,7 @@ from onedemo.scene.predicates import PredicateSet
 from onedemo.sim.cell import Cell
 from onedemo.sim.contract import bindings_from_plan, goal_from_plan
 from onedemo.sim.executor import ExecutionReport, ExecutorConfig, execute
+from onedemo.sim.faults import FaultInjector, Injected
 from onedemo.sim.lowering import parse_program
 from onedemo.sim.render import RenderError, save_png
 from onedemo.skill.model import Skill
@@ -46,6 +56,10 @@ class SimulationResult:
         unmet: The goal literals the final network does not satisfy, in PDDL.
         images: The images written.
         note: Why images are missing, if they are.
+        recoveries: Every deviation of a monitored run and what was done (empty otherwise).
+        injected: The faults that fired.
+        person: What a person must do when a monitored run stopped without the goal.
+        monitored: Whether the run was monitored and recovering.
     """
 
     execution: ExecutionReport
@@ -53,6 +67,10 @@ class SimulationResult:
     unmet: tuple[str, ...]
     images: tuple[Path, ...]
     note: str | None
+    recoveries: tuple[Recovery, ...] = ()
+    injected: tuple[Injected, ...] = ()
+    person: str | None = None
+    monitored: bool = False
 
     @property
     def reached(self) -> bool:
@@ -65,17 +83,28 @@ def simulate_folder(
     skills: tuple[Skill, ...] | None = None,
     config: ExecutorConfig | None = None,
     images: bool = True,
+    faults: tuple[str, ...] | None = None,
+    fault_seed: int = 0,
+    recover: bool = False,
+    recovery: RecoveryConfig | None = None,
 ) -> SimulationResult:
     """Executes ``DIR/program.drl`` in the cell of ``DIR/init.json`` and checks ``DIR``'s goal.
 
     Args:
         folder: The output folder of ``onedemo plan``.
-        skills: The skill records of the plan's skills; the contracts ``plan.json`` carries when omitted.
+        skills: The skill records of the plan's skills; the contracts ``plan.json`` carries when omitted. A
+            monitored run replans with them, so give the whole library then.
         config: How the executor drives the cell.
         images: Whether to render ``start.png`` and ``end.png``.
+        faults: Fault kinds to inject (:data:`onedemo.sim.faults.FAULT_KINDS`); the run is then monitored and
+            recovers.
+        fault_seed: The seed of the faults.
+        recover: Monitor and recover without injecting faults.
+        recovery: How to recover (attempts, planner).
 
     Raises:
-        InputError: A file is missing or malformed (``LogError`` for scenes, ``ProgramError`` for the program).
+        InputError: A file is missing or malformed (``LogError`` for scenes, ``ProgramError`` for the program),
+            or a monitored run is asked for without the skill library.
     """
     folder = Path(folder)
     init = read_scene(folder / "init.json")
@@ -99,10 +128,28 @@ def simulate_folder(
     config = config or ExecutorConfig()
     if (folder / CELL_FILE).is_file():  # the robot cell the programs were made for
         config = replace(config, cell=load_cell(folder / CELL_FILE))
-    report = execute(cell, program, steps, config, predicates=predicates)
-    unmet = tuple(_pddl(fact, value) for fact, value in goal if (fact in report.network.facts) != value)
+    monitored = recover or faults is not None
+    recovered = None
+    injector = None
+    if monitored:
+        if skills is None:
+            raise ProgramError(str(folder), 0, "expected the skill library (--library LIB) to replan with, found none")
+        injector = FaultInjector(faults or (), fault_seed, steps, predicates) if faults else None
+        recovered = run_recovering(cell, program, steps, skills, goal, config, recovery, injector, predicates)
+        report, unmet = recovered.execution, recovered.unmet
+    else:
+        report = execute(cell, program, steps, config, predicates=predicates)
+        unmet = tuple(_pddl(fact, value) for fact, value in goal if (fact in report.network.facts) != value)
     final = json.loads(format_scene(cell.scene(str(folder / "final.json"))))
     final["goal_reached"] = report.ok and not unmet
+    if recovered is not None:
+        final["recoveries"] = [r.to_json() for r in recovered.recoveries]
+        final["faults"] = [
+            {"kind": i.kind, "step": i.step, "t": round(i.t_s, 3), "objects": list(i.objects), "words": i.words}
+            for i in (injector.injected if injector is not None else [])
+        ]
+        if recovered.person is not None:
+            final["person"] = recovered.person
     write_atomic(folder / "final.json", dumps(final))
     try:
         if images and note is None:
@@ -112,7 +159,19 @@ def simulate_folder(
     for name in ("start.png", "end.png"):  # images of an earlier run would show another outcome
         if folder / name not in written:
             (folder / name).unlink(missing_ok=True)
-    return SimulationResult(report, goal, unmet, tuple(written), note)
+    if recovered is None:
+        return SimulationResult(report, goal, unmet, tuple(written), note)
+    return SimulationResult(
+        report,
+        goal,
+        unmet,
+        tuple(written),
+        note,
+        recovered.recoveries,
+        tuple(injector.injected) if injector is not None else (),
+        recovered.person,
+        True,
+    )
 
 
 def _goal(folder: Path, predicates: PredicateSet | None) -> tuple[tuple[Triplet, bool], ...]:

@@ -1,8 +1,11 @@
-"""``onedemo simulate DIR [--library LIB] [--closed-loop]``: execute a planned program in the cell, check the goal.
+"""``onedemo simulate DIR [--library LIB] [--closed-loop] [--faults KINDS] [--fault-seed S] [--recover]``.
 
 A thin layer over :func:`onedemo.app.simulate.simulate_folder`: prints every step with its checks, the goal
 verdict and the files written. ``--closed-loop`` gives each skill its frame objects' poses as measured in the
 cell just before it runs, instead of the poses the program predicted at planning time (a camera in the loop).
+``--faults slip,nudge,move,topple`` injects seeded faults (``--fault-seed``) and runs monitored, replanning from
+the observed scene after each deviation (at most ``--attempts`` times) with the library of ``--library``;
+``--recover`` does the same without injecting anything. Every recovery is printed in words with its facts.
 Exit 0 when every step passed its checks and the goal holds, 1 when not (the
 failed step and fact are printed), 2 on bad input.
 """
@@ -14,6 +17,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from onedemo.cli.output import Output, add_output_arguments, said
+from onedemo.errors import InputError
 from onedemo.library import load_library
 
 if TYPE_CHECKING:  # MuJoCo is imported only when a simulation runs, so that other commands never need it
@@ -32,18 +36,51 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="re-measure each skill's frame objects in the cell before it runs (default: the program's poses)",
     )
+    parser.add_argument(
+        "--faults",
+        default=None,
+        metavar="KINDS",
+        help="inject seeded faults, comma-separated among slip, nudge, move, topple, and recover from them "
+        "(needs --library)",
+    )
+    parser.add_argument("--fault-seed", type=int, default=0, metavar="S", help="seed of the faults (0)")
+    parser.add_argument(
+        "--recover", action="store_true", help="monitor and recover without injecting faults (needs --library)"
+    )
+    parser.add_argument("--attempts", type=int, default=3, metavar="N", help="replans at most per run")
     add_output_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     """Simulates the folder and prints the report."""
+    from onedemo.app.recovery import RecoveryConfig
     from onedemo.app.simulate import simulate_folder
     from onedemo.sim.executor import ExecutorConfig
+    from onedemo.sim.faults import parse_fault_kinds
 
     output = Output.of(args)
+    faults = None
+    if args.faults is not None:
+        try:
+            faults = parse_fault_kinds(args.faults)
+        except ValueError as err:
+            raise InputError("--faults", 0, str(err)) from err
+    if args.attempts < 0:
+        raise InputError("--attempts", 0, f"expected 0 or more replans, found {args.attempts}")
+    if (faults is not None or args.recover) and args.library is None:
+        raise InputError("--library", 0, "expected the skill library to replan with (--faults, --recover), found none")
     skills = load_library(args.library).skills if args.library is not None else None
     config = ExecutorConfig(live_frames=args.closed_loop)
-    result = simulate_folder(args.folder, skills, config, images=not args.no_images)
+    result = simulate_folder(
+        args.folder,
+        skills,
+        config,
+        images=not args.no_images,
+        faults=faults,
+        fault_seed=args.fault_seed,
+        recover=args.recover,
+        recovery=RecoveryConfig(attempts=args.attempts),
+    )
     output.document(result_json(result, args.closed_loop))
     print_result(output, result, args.folder, args.closed_loop)
     return 0 if result.reached else 1
@@ -71,6 +108,15 @@ def result_json(result: SimulationResult, closed_loop: bool) -> dict[str, Any]:
         "unmet": list(result.unmet),
         "images": [p.name for p in result.images],
         "sim_time_s": execution.sim_time_s,
+        **(
+            {
+                "recoveries": [r.to_json() for r in result.recoveries],
+                "faults": [{"kind": i.kind, "step": i.step, "words": i.words} for i in result.injected],
+                "person": result.person,
+            }
+            if result.monitored
+            else {}
+        ),
     }
 
 
@@ -84,6 +130,17 @@ def print_result(output: Output, result: SimulationResult, folder: Path, closed_
         output.result(f"  {step.index}. {said(step.step)}  {mark}  (t = {step.t_start_s:.2f}..{step.t_end_s:.2f} s)")
         for fact in step.failed:
             output.result(f"     [red]{said(fact)}[/red]")
+    for injected in result.injected:
+        output.result(f"  [yellow]fault[/yellow] at step {injected.step}: {said(injected.words)}")
+    for recovery in result.recoveries:
+        output.result(
+            f"  [yellow]recovery[/yellow] ({recovery.fault}, step {recovery.step}, t = {recovery.t_s:.2f} s, "
+            f"{recovery.outcome}): {said(recovery.words)}"
+        )
+        for line in recovery.diagnosis:
+            output.result(f"     {said(line)}")
+    if result.person is not None:
+        output.result(f"[bold red]a person must act[/bold red]: {said(result.person)}")
     loop = "closed loop, frames re-measured before each skill" if closed_loop else "open loop, poses as planned"
     output.result(
         f"executed {len(execution.steps)} step(s) ({loop}): {said(execution.reason)} "

@@ -1,10 +1,12 @@
-"""``onedemo study --out DIR [--volunteers N] [--seed S] [--jobs J] [--start-method M] [--quick] [--satisficing]``.
+"""``onedemo study --out DIR [--volunteers N] [--seed S] [--jobs J] [--start-method M] [--quick] [--faults] …``.
 
 Runs the campaign, :func:`onedemo.app.campaign.run_campaign`, with a progress bar, prints the Table 4 analogue
 and the ablations, and writes ``DIR/report.json``, ``DIR/report.md``, ``DIR/volunteers.png``,
 ``DIR/ablations.png`` and the volunteers' logs under ``DIR/logs``. ``--quick`` runs 3 volunteers and three of
 the variants. ``--start-method`` chooses how the ``--jobs`` worker processes start (``fork`` or ``spawn``);
-the report is the same either way. Progress and timings go to stderr; ``--json`` prints ``report.json`` on stdout.
+the report is the same either way. ``--faults`` runs every valid plan of the default method once more per fault
+kind, with one seeded fault each, monitored and recovering (``report.json`` ``faults``, a table in ``report.md``).
+Progress and timings go to stderr; ``--json`` prints ``report.json`` on stdout.
 """
 
 from __future__ import annotations
@@ -48,12 +50,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--variants", default=None, metavar="A,B", help="variants to run: " + ", ".join(v.name for v in VARIANTS)
     )
+    parser.add_argument(
+        "--faults",
+        action="store_true",
+        help="run every valid plan of the default method once more per fault kind (slip, nudge, move, topple), "
+        "one seeded fault each, monitored and recovering",
+    )
     add_output_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     """Runs the campaign and prints the report."""
     from onedemo.app.campaign import run_campaign  # MuJoCo is imported only when the study runs
+    from onedemo.sim.faults import FAULT_KINDS
     from onedemo.study.report import write_report
 
     n = args.volunteers or (3 if args.quick else 8)
@@ -94,11 +103,19 @@ def run(args: argparse.Namespace) -> int:
             stage,
             optimal=not args.satisficing,
             start_method=args.start_method,
+            faults=FAULT_KINDS if args.faults else (),
         )
     report = write_report(result, args.out)
     output.document(report)
     if not output.json:
         print_report(console, report)
+    if result.faults:
+        walls = [o.replan_wall_s for o in result.faults if o.recoveries]
+        if walls:
+            chatter.print(
+                f"replanning after a fault (ground, plan, regenerate): mean {sum(walls) / len(walls):.2f} s, "
+                f"max {max(walls):.2f} s of wall time over {len(walls)} runs"
+            )
     stages = ", ".join(f"{name} {seconds:.0f} s" for name, seconds in result.seconds.items())
     chatter.print(f"stages: {stages}")
     chatter.print(f"study done in {time.perf_counter() - started:.0f} s; report in {args.out / 'report.md'}")
@@ -171,3 +188,23 @@ def print_report(console: Console, report: dict[str, Any]) -> None:
     console.print(ablations)
     h = report["hysteresis"]["spurious_flips"]
     console.print(f"spurious triplet flips: {h['with_hysteresis']} with hysteresis, {h['without_hysteresis']} without")
+    if "faults" in report:
+        faults = Table(
+            title=f"one seeded fault per run ({report['faults']['programs']} valid programs, default method)"
+        )
+        for column in ("fault", "runs", "fired", "reached", "false successes", "no plan", "extra steps", "time"):
+            faults.add_column(column, justify="left" if column == "fault" else "right")
+        for kind, k in report["faults"]["kinds"].items():
+            extra = "n/a" if k["extra_steps_mean"] is None else f"{k['extra_steps_mean']:.2f}"
+            time_s = "n/a" if k["recovery_sim_s_mean"] is None else f"{k['recovery_sim_s_mean']:.1f} s"
+            faults.add_row(
+                kind,
+                str(k["runs"]),
+                str(k["injected"]),
+                f"{k['reached']} ({percent(k['goal_rate'])})",
+                str(k["false_successes"]),
+                str(k["no_plan"]),
+                extra,
+                time_s,
+            )
+        console.print(faults)

@@ -19,6 +19,15 @@ absent — and parameters declared different must be bound to different objects.
 settling time the effects are checked the same way. The first mismatch stops the run: the
 :class:`ExecutionReport` says which step, which fact, what was expected and what was found. An ``on_step``
 callback runs between steps (a person moving an object by hand, a study injecting faults).
+
+**Monitored runs.** With ``ExecutorConfig.monitor`` the executor drives the cell through the
+:class:`onedemo.sim.protocol.CellDriver` protocol with a watch on every move and wait, and a
+:class:`onedemo.sim.monitor.Monitor` keeps the network live: between two steps nothing may change, each step's
+objects must be where the program predicts them, a held object must stay held until the program opens the
+gripper, and a step must leave the objects it does not touch alone. The first deviation stops the motion at
+once; the cell settles, and the report carries the :class:`onedemo.sim.monitor.Deviation` (status
+``DEVIATION``) for the caller to recover from (:mod:`onedemo.app.recovery`). A :class:`Disturbance` (the
+seeded faults of :mod:`onedemo.sim.faults`) acts on the cell between steps and at every watch during them.
 """
 
 from __future__ import annotations
@@ -27,6 +36,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import Protocol
 
 from onedemo.codegen.cell import CellConfig, default_cell
 from onedemo.geometry import Pose, posx_from_pose
@@ -34,14 +44,28 @@ from onedemo.planning.grounding import facts_of
 from onedemo.scene.files import Scene
 from onedemo.scene.network import SemanticNetwork
 from onedemo.scene.predicates import PredicateSet
+from onedemo.scene.update import initial_network, update
 from onedemo.sim.cell import Cell
 from onedemo.sim.contract import StepBinding
 from onedemo.sim.interpreter import Interpreter
 from onedemo.sim.lowering import parse_program
+from onedemo.sim.monitor import DEFAULT_TOLERANCE_M, Deviation, FailedFact, Monitor
 from onedemo.sim.program_bounds import Bounds
 from onedemo.sim.program_check import dry_run
 from onedemo.sim.program_form import Program
 from onedemo.sim.program_values import Posx, Value
+from onedemo.sim.protocol import CellDriver, MujocoDriver, Watch
+
+__all__ = [
+    "Disturbance",
+    "ExecutionReport",
+    "ExecutorConfig",
+    "FailedFact",
+    "Status",
+    "StepCallback",
+    "StepReport",
+    "execute",
+]
 
 
 class Status(Enum):
@@ -51,19 +75,7 @@ class Status(Enum):
     PRECONDITION_FAILED = "precondition_failed"
     EFFECT_FAILED = "effect_failed"
     MISMATCH = "mismatch"
-
-
-@dataclass(frozen=True)
-class FailedFact:
-    """A fact that did not have the value a skill requires."""
-
-    fact: str
-    expected: bool
-    found: bool
-
-    def __str__(self) -> str:
-        words = {True: "true", False: "false"}
-        return f"{self.fact} expected {words[self.expected]}, found {words[self.found]}"
+    DEVIATION = "deviation"
 
 
 @dataclass(frozen=True)
@@ -91,6 +103,7 @@ class ExecutionReport:
         wall_time_s: Wall-clock time of the run.
         final: The scene at the end (also after a failure).
         network: Its semantic network.
+        deviation: What a monitored run saw that stopped it (``None`` otherwise).
     """
 
     status: Status
@@ -101,6 +114,12 @@ class ExecutionReport:
     wall_time_s: float
     final: Scene
     network: SemanticNetwork
+    deviation: Deviation | None = None
+
+    @property
+    def completed(self) -> int:
+        """How many steps ran through every check."""
+        return sum(step.status is Status.COMPLETED for step in self.steps)
 
     @property
     def ok(self) -> bool:
@@ -117,45 +136,65 @@ class ExecutorConfig:
         settle_s: Physics time after a step before its effects are checked.
         live_frames: Pass each step the objects' live poses instead of the program's posx values.
         cell: The robot cell the program was generated for: the gripper's outputs, the caps, the workspace.
+        monitor: Monitor the run (:mod:`onedemo.sim.monitor`) and stop at the first deviation.
+        tolerance_m: How far an object may be from where it should be in a monitored run.
+        stop_settle_s: Physics time after a monitored run stopped, before the scene is observed.
     """
 
     speed_m_s: float = 0.25
     settle_s: float = 0.2
     live_frames: bool = False
     cell: CellConfig = field(default_factory=default_cell)
+    monitor: bool = False
+    tolerance_m: float = DEFAULT_TOLERANCE_M
+    stop_settle_s: float = 0.6
 
 
 StepCallback = Callable[[Cell, int], None]
 """``on_step(cell, number)``: runs before step ``number`` (1-based) is checked."""
 
 
+class Disturbance(Protocol):
+    """What acts on the cell while a monitored program runs (a person, a slipping grasp): seeded faults."""
+
+    def between(self, cell: Cell, step: int) -> None:
+        """Called before step ``step`` (numbered across programs from ``execute``'s ``first_step``) is checked."""
+
+    def during(self, cell: Cell, step: int) -> None:
+        """Called at every watch while step ``step`` runs."""
+
+
 class _StopError(Exception):
-    def __init__(self, report: StepReport, status: Status, reason: str) -> None:
+    def __init__(self, report: StepReport, status: Status, reason: str, deviation: Deviation | None = None) -> None:
         super().__init__(reason)
-        self.report, self.status, self.reason = report, status, reason
+        self.report, self.status, self.reason, self.deviation = report, status, reason, deviation
 
 
 class _CellRobot:
-    def __init__(self, cell: Cell, config: ExecutorConfig) -> None:
-        self.cell, self.config = cell, config
+    """The interpreter's robot on a :class:`CellDriver`: moves, the gripper's outputs as grips, waits."""
+
+    def __init__(self, driver: CellDriver, config: ExecutorConfig, checker: _Checker) -> None:
+        self.driver, self.config, self.checker = driver, config, checker
 
     def move_linear(self, target: Pose, speed_m_s: float | None, duration_s: float | None) -> None:
         speed = speed_m_s or self.config.speed_m_s
         if duration_s:
-            speed = max(self.cell.gripper_pose().distance_to(target) / duration_s, 1e-3)
-        self.cell.move_gripper(target, speed)
+            here = self.driver.observe().poses[self.driver.header.gripper.name]
+            speed = max(here.distance_to(target) / duration_s, 1e-3)
+        self.driver.move(target, speed, self.checker.watch)
 
     def set_output(self, channel: int, value: int) -> None:
         io = self.config.cell.gripper
         if channel in (io.close_channel, io.open_channel) and value != io.level(channel, True):
             return  # switching an output off leaves the fingers where they are
-        if channel == io.close_channel:
-            self.cell.close_gripper()
-        elif channel == io.open_channel:
-            self.cell.open_gripper()
+        if channel in (io.close_channel, io.open_channel):
+            closed = channel == io.close_channel
+            self.driver.grip(closed)
+            if self.checker.monitor is not None:
+                self.checker.monitor.gripped(closed)
 
     def wait(self, seconds: float) -> None:
-        self.cell.wait(seconds)
+        self.driver.wait(seconds, self.checker.watch)
 
 
 class _Checker:
@@ -163,16 +202,23 @@ class _Checker:
 
     def __init__(
         self,
-        cell: Cell,
+        driver: CellDriver,
+        cell: Cell | None,
         steps: Sequence[StepBinding],
         config: ExecutorConfig,
         on_step: StepCallback | None,
         predicates: PredicateSet | None,
+        disturbance: Disturbance | None = None,
+        network: SemanticNetwork | None = None,
+        first_step: int = 1,
     ) -> None:
-        self.cell, self.steps, self.config, self.on_step, self.predicates = cell, steps, config, on_step, predicates
+        self.driver, self.cell, self.steps, self.config = driver, cell, steps, config
+        self.on_step, self.predicates, self.disturbance, self.first_step = on_step, predicates, disturbance, first_step
         self.skill_names = {s.name for s in steps}
         self.done: list[StepReport] = []
-        self.network = cell.network(None, predicates)
+        self.monitor = Monitor(driver, predicates, config.tolerance_m, network) if config.monitor else None
+        self.network = self.monitor.network if self.monitor is not None else self._ground(network)
+        self.watch: Watch | None = self._watch if self.monitor is not None else None
         self._current: tuple[int, float] | None = None
 
     def before(self, name: str, args: tuple[Value, ...], line: int) -> tuple[Value, ...]:
@@ -194,10 +240,14 @@ class _Checker:
                 Status.MISMATCH,
                 f"line {line}: the program calls {name}, the plan says {step.pddl()}",
             )
-        if self.on_step is not None:
+        if self.on_step is not None and self.cell is not None:
             self.on_step(self.cell, number)
+        if self.monitor is not None:
+            self._before_monitored(number, step, args)
         failed = self._check(step, effects=False)
         if failed:
+            if self.monitor is not None:
+                self._deviate(number, step, self.monitor.failed("before", failed))
             self._stop(
                 number,
                 step.pddl(),
@@ -205,19 +255,31 @@ class _Checker:
                 f"step {number} {step.pddl()}: precondition {failed[0]}",
                 failed,
             )
-        self._current = (number, self.cell.t_s)
+        self._current = (number, self.driver.t_s)
         if self.config.live_frames:
             return tuple(self._live(o, a) for o, a in zip(step.objects, args, strict=False))
         return args
+
+    def _before_monitored(self, number: int, step: StepBinding, args: tuple[Value, ...]) -> None:
+        assert self.monitor is not None
+        self.monitor.step, self.monitor.step_pddl = self.first_step + number - 1, step.pddl()
+        if self.disturbance is not None and self.cell is not None:
+            self.disturbance.between(self.cell, self.first_step + number - 1)
+        predicted = {o: a.pose() for o, a in zip(step.objects, args, strict=False) if isinstance(a, Posx)}
+        deviation = self.monitor.between(predicted)
+        if deviation is not None:
+            self._deviate(number, step, deviation)
 
     def after(self, name: str, line: int) -> None:
         if name not in self.skill_names or self._current is None:
             return
         number, t_start = self._current
         step = self.steps[number - 1]
-        self.cell.wait(self.config.settle_s)
+        self.driver.wait(self.config.settle_s, self.watch)
         failed = self._check(step, effects=True)
         if failed:
+            if self.monitor is not None:
+                self._deviate(number, step, self.monitor.failed("after", failed), t_start)
             self._stop(
                 number,
                 step.pddl(),
@@ -226,18 +288,42 @@ class _Checker:
                 failed,
                 t_start,
             )
-        self.done.append(StepReport(number, step.pddl(), Status.COMPLETED, (), t_start, self.cell.t_s))
+        if self.monitor is not None:
+            deviation = self.monitor.collateral(step.objects)
+            if deviation is not None:
+                self._deviate(number, step, deviation, t_start)
+            self.monitor.mark()
+        self.done.append(StepReport(number, step.pddl(), Status.COMPLETED, (), t_start, self.driver.t_s))
         self._current = None
+
+    def _watch(self) -> None:
+        """A look during a motion of a monitored run: the disturbance acts, then the hold conditions are checked."""
+        assert self.monitor is not None
+        if self._current is None:
+            return
+        number, t_start = self._current
+        if self.disturbance is not None and self.cell is not None:
+            self.disturbance.during(self.cell, self.first_step + number - 1)
+        deviation = self.monitor.tick()
+        if deviation is not None:
+            self._deviate(number, self.steps[number - 1], deviation, t_start)
+
+    def _deviate(self, number: int, step: StepBinding, deviation: Deviation, t_start: float | None = None) -> None:
+        self._stop(number, step.pddl(), Status.DEVIATION, deviation.words, deviation.facts, t_start, deviation)
+
+    def _ground(self, previous: SemanticNetwork | None) -> SemanticNetwork:
+        start = previous if previous is not None else initial_network(self.driver.header)
+        return update(start, self.driver.observe(), self.driver.header, self.predicates)
 
     def _check(self, step: StepBinding, effects: bool) -> tuple[FailedFact, ...]:
         """The step's preconditions (before it) or effects (after it) that the live network does not show."""
-        self.network = self.cell.network(self.network, self.predicates)
+        self.network = self.monitor.look() if self.monitor is not None else self._ground(self.network)
         state = facts_of(self.network.facts)
         failed = step.grounded.unmet_effects(state) if effects else step.grounded.missing(state)
         return tuple(FailedFact(f.atom.pddl(), not f.negated, f.negated) for f in failed)
 
     def _live(self, obj: str, given: Value) -> Value:
-        pose = self.cell.observation().poses.get(obj) or self.cell.header.fixed_poses.get(obj)
+        pose = self.driver.observe().poses.get(obj) or self.driver.header.fixed_poses.get(obj)
         return given if pose is None else Posx(posx_from_pose(pose))
 
     def _stop(
@@ -248,62 +334,78 @@ class _Checker:
         reason: str,
         failed: tuple[FailedFact, ...] = (),
         t_start: float | None = None,
+        deviation: Deviation | None = None,
     ) -> None:
-        t = self.cell.t_s
-        raise _StopError(StepReport(number, step, status, failed, t if t_start is None else t_start, t), status, reason)
+        t = self.driver.t_s
+        report = StepReport(number, step, status, failed, t if t_start is None else t_start, t)
+        raise _StopError(report, status, reason, deviation)
 
 
 def execute(
-    cell: Cell,
+    cell: Cell | CellDriver,
     program: Program | str,
     steps: Sequence[StepBinding],
     config: ExecutorConfig | None = None,
     on_step: StepCallback | None = None,
     predicates: PredicateSet | None = None,
+    disturbance: Disturbance | None = None,
+    network: SemanticNetwork | None = None,
+    first_step: int = 1,
 ) -> ExecutionReport:
     """Runs a DRL program in the cell, checking each step's preconditions before it and its effects after it.
 
     Args:
-        cell: The cell, in the program's initial state.
+        cell: The cell, in the program's initial state, or any :class:`onedemo.sim.protocol.CellDriver`.
         program: The DRL text or an already checked program.
         steps: The plan steps, one per skill call of the program, in order.
-        config: How to drive the cell.
-        on_step: Called before each step is checked, e.g. to move an object by hand.
+        config: How to drive the cell (``monitor`` for a monitored run).
+        on_step: Called before each step is checked, e.g. to move an object by hand (given a :class:`Cell`).
         predicates: The predicate set; the defaults when omitted.
+        disturbance: What acts on the cell during a monitored run (given a :class:`Cell`).
+        network: The live network to continue from (hysteresis), e.g. the last one of an earlier program.
+        first_step: The number the disturbance knows this program's first step by.
 
     Returns:
-        The report; a failed check is an outcome, not an exception.
+        The report; a failed check or a deviation is an outcome, not an exception.
 
     Raises:
         ProgramError: The program is outside the DRL subset, misuses a built-in or exceeds a bound of the cell
             (naming the line); a dry run finds it before anything moves.
     """
     config = config or ExecutorConfig()
+    sim = cell if isinstance(cell, Cell) else None
+    driver: CellDriver = MujocoDriver(cell) if isinstance(cell, Cell) else cell
+    gripper = driver.header.gripper.name
     checked = program if isinstance(program, Program) else parse_program(program)
     bounds = Bounds(config.cell, config.speed_m_s)
-    dry_run(checked, bounds, cell.gripper_pose())
-    checker = _Checker(cell, steps, config, on_step, predicates)
-    t0_wall, t0_sim = time.perf_counter(), cell.t_s
+    dry_run(checked, bounds, driver.observe().poses[gripper])
+    checker = _Checker(driver, sim, steps, config, on_step, predicates, disturbance, network, first_step)
+    t0_wall, t0_sim = time.perf_counter(), driver.t_s
     status, reason = Status.COMPLETED, f"all {len(steps)} steps ran and every check passed"
     reports = checker.done
     failed_step: int | None = None
+    deviation: Deviation | None = None
     try:
-        Interpreter(checked, _CellRobot(cell, config), checker, bounds, cell.gripper_pose()).run()
+        robot = _CellRobot(driver, config, checker)
+        Interpreter(checked, robot, checker, bounds, driver.observe().poses[gripper]).run()
         if len(checker.done) < len(steps):
             missing = steps[len(checker.done)]
             status, failed_step = Status.MISMATCH, len(checker.done) + 1
             reason = f"step {failed_step} {missing.pddl()}: the program ended before calling it"
     except _StopError as stop:
-        status, reason, failed_step = stop.status, stop.reason, stop.report.index
+        status, reason, failed_step, deviation = stop.status, stop.reason, stop.report.index, stop.deviation
         reports = [*checker.done, stop.report]
-    network = cell.network(checker.network, predicates)
+        if checker.monitor is not None:
+            driver.wait(config.stop_settle_s)  # the arm stands still; what fell comes to rest before the look
+    network = checker.monitor.look() if checker.monitor is not None else checker._ground(checker.network)
     return ExecutionReport(
         status,
         reason,
         tuple(reports),
         failed_step,
-        cell.t_s - t0_sim,
+        driver.t_s - t0_sim,
         time.perf_counter() - t0_wall,
-        cell.scene("final"),
+        Scene("final", driver.header, driver.observe()),
         network,
+        deviation,
     )

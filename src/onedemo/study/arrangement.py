@@ -3,7 +3,10 @@
 An :class:`Arrangement` maps each spot to the stack standing on it, bottom first. It becomes a scene
 (poses of 5 cm cubes centred on their spots, the gripper parked above the table) for the learner, and
 ground facts of the independent reference domain for the checker. :func:`random_arrangement` draws one
-from a seeded generator.
+from a seeded generator. :func:`arrangement_of` reads one back from a scene by plain geometry, without the
+predicates: a cube stands on the cube whose top is within 1 cm of its bottom and whose centre is within half a
+cube of its own, else on the spot whose footprint holds its centre with its bottom within 1 cm of the table;
+a cube on neither (or held) means the scene is no arrangement.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from onedemo.frozen import FrozenMap
 from onedemo.geometry import TOOL_DOWN, Pose
 from onedemo.scene.cells import paper_cell
 from onedemo.scene.files import Scene
-from onedemo.scene.model import Header, Observation
+from onedemo.scene.model import OBJECT, SPOT, Header, Observation
 
 HOME = Pose((0.30, 0.0, 0.30), TOOL_DOWN)
 
@@ -70,3 +73,51 @@ def scene_of(arrangement: Arrangement, header: Header | None = None, source: str
             z += height
     poses.update(header.fixed_poses)
     return Scene(source, header, Observation(0.0, FrozenMap(poses), False))
+
+
+def arrangement_of(scene: Scene, tolerance_m: float = 0.01) -> Arrangement | None:
+    """The arrangement a scene shows by plain geometry, or ``None`` when a cube stands on nothing (or is held)."""
+    header, poses = scene.header, scene.observation.poses
+    cubes = [n for n in header.nodes if n.kind == OBJECT and n.name in poses]
+    spots = [n for n in header.nodes if n.kind == SPOT]
+    support: dict[str, str] = {}
+    for cube in cubes:
+        x, y, z = poses[cube.name].position
+        bottom = z - cube.size_m[2] / 2
+        below = [
+            other.name
+            for other in cubes
+            if other.name != cube.name
+            and abs(poses[other.name].position[2] + other.size_m[2] / 2 - bottom) <= tolerance_m
+            and float(np.hypot(x - poses[other.name].position[0], y - poses[other.name].position[1]))
+            < cube.size_m[0] / 2
+        ]
+        on_spot = [
+            spot.name
+            for spot in spots
+            if abs(bottom - header.table_z) <= tolerance_m
+            and abs(x - _spot_pose(scene, spot.name).position[0]) <= spot.size_m[0] / 2
+            and abs(y - _spot_pose(scene, spot.name).position[1]) <= spot.size_m[1] / 2
+        ]
+        if len(below) + len(on_spot) != 1:
+            return None
+        support[cube.name] = (below or on_spot)[0]
+    stacks: dict[str, list[str]] = {}
+    for spot in spots:
+        stack, top = [], spot.name
+        while True:
+            above = [c for c, s in support.items() if s == top]
+            if len(above) != 1:
+                if len(above) > 1:
+                    return None
+                break
+            stack.append(above[0])
+            top = above[0]
+        stacks[spot.name] = stack
+    if sum(len(v) for v in stacks.values()) != len(cubes):
+        return None
+    return arrangement_from(stacks, [s.name for s in spots])
+
+
+def _spot_pose(scene: Scene, name: str) -> Pose:
+    return scene.header.fixed_poses.get(name) or scene.observation.poses[name]

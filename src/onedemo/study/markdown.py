@@ -5,7 +5,8 @@ execution open and closed loop) against the paper's 93.5 % planning success; the
 per volunteer's domain, with each domain's ceiling and best case and the missing skills the diagnosis named;
 the ablations of Table 2 on the same problems and the spurious flips with and without hysteresis; the
 non-atomic demonstrations; the arrangements; and every failure of the headline method with its stage and
-reason. :func:`format_markdown` reads nothing but the report, so rendering a reloaded ``report.json`` gives
+reason; with ``--faults``, the table of faulted runs per fault kind and their failures. :func:`format_markdown`
+reads nothing but the report, so rendering a reloaded ``report.json`` gives
 the same bytes.
 """
 
@@ -36,6 +37,7 @@ def format_markdown(report: Mapping[str, Any]) -> str:
         *_non_atomic(report),
         *_arrangements(report),
         *_failures(report),
+        *(_faults(report["faults"]) if "faults" in report else []),
         "",
         "![per volunteer](volunteers.png)",
         "",
@@ -175,4 +177,44 @@ def _failures(report: Mapping[str, Any]) -> list[str]:
     for f in report["failures"]:
         closed = "reached the goal" if f["executed_closed_loop"] else f["closed_loop_reason"] or "—"
         lines.append(f"| #{f['volunteer']} | {f['init']} | {f['goal']} | {f['stage']} | {f['reason']} | {closed} |")
+    return lines
+
+
+def _faults(faults: Mapping[str, Any]) -> list[str]:
+    lines = [
+        "",
+        f"## Recovering from faults ({faults['method']} method, {faults['programs']} valid programs, one seeded "
+        "fault per run)",
+        "",
+        "Each run is monitored: between two steps nothing may change, a held object must stay held, a step leaves "
+        "what it does not touch alone. On a deviation the motion stops, the scene is grounded, the goal replanned "
+        "optimally with the same skills and the rest of the program regenerated from the observed poses (at most "
+        "3 times). A *false success* reports the goal reached while the final scene, grounded afresh, misses it. "
+        "*Extra steps*: executed minus planned, over the runs that reached the goal; *over optimal*: steps run from "
+        "the deviation on beyond an optimal plan from the scene observed there (more only when a cube standing on "
+        "its spot by hysteresis alone is taken up and put back, or a second deviation follows). *Time*: simulated "
+        "seconds from the deviation to the end of the run.",
+        "",
+        "| fault | runs | fault fired | reached the goal | false successes | no plan (a person must act) | other "
+        "| extra steps (mean / max) | over optimal (runs, max) | time (mean / max) | detected as |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for kind, k in faults["kinds"].items():
+        detected = ", ".join(f"{name} {count}" for name, count in k["detected"].items())
+        extra = "n/a" if k["extra_steps_mean"] is None else f"{k['extra_steps_mean']:.2f} / {k['extra_steps_max']}"
+        time = (
+            "n/a"
+            if k["recovery_sim_s_mean"] is None
+            else f"{k['recovery_sim_s_mean']:.1f} / {k['recovery_sim_s_max']:.1f} s"
+        )
+        over = "n/a" if k["over_optimal_max"] is None else f"{k['over_optimal_runs']}, {k['over_optimal_max']}"
+        lines.append(
+            f"| {kind} | {k['runs']} | {k['injected']} | {k['reached']} ({percent(k['goal_rate'])}) | "
+            f"{k['false_successes']} | {k['no_plan']} | {k['other_failures']} | {extra} | {over} | {time} | "
+            f"{detected} |"
+        )
+    if faults["failures"]:
+        lines += ["", "| fault | step | detected as | why the goal was not reached |", "|---|---|---|---|"]
+        for f in faults["failures"]:
+            lines.append(f"| {f['kind']} | {f['step']} | {f['detected'] or '—'} | {f['reason']} |")
     return lines

@@ -11,6 +11,9 @@ before it runs).
 Each domain also gets its *ceiling* (:mod:`onedemo.study.ceiling`): the fraction of its problems the
 reference model can solve with the kinds of action its skills provide, the most any planner could find with
 them; and, when that is below one, the *best case* over every choice of N distinct arrangements of the cell.
+With ``--faults`` the report gains ``faults``: per fault kind, the share of the default method's valid plans
+that still reach the goal with one seeded fault, the false successes, the extra steps, the simulated time from
+the deviation to the end, and every run that ended without the goal; without it the report is as before.
 The report holds no wall times, so a seed gives the same bytes on every run; the markdown
 (:mod:`onedemo.study.markdown`) and the plots (:mod:`onedemo.study.plots`) are drawn from it alone.
 """
@@ -25,7 +28,7 @@ from onedemo.skill.model import Skill
 from onedemo.study.arrangement import Arrangement
 from onedemo.study.ceiling import REFERENCE_VERBS, best_case, ceiling, reachable
 from onedemo.study.reference import KINDS, classify
-from onedemo.study.results import VARIANTS, CampaignResult, Demonstration, Outcome
+from onedemo.study.results import VARIANTS, CampaignResult, Demonstration, FaultOutcome, Outcome
 
 MEASURES = ("planning_success", "plan_valid", "execution_success", "execution_success_closed_loop")
 HEADLINE = "default"
@@ -92,7 +95,7 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
         for o in main
         if not o.executed
     ]
-    return {
+    report: dict[str, Any] = {
         "format": "onedemo-study",
         "version": 1,
         "overall": {
@@ -109,6 +112,61 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
         "arrangements": [{"index": v.index, "arrangement": v.left.describe()} for v in result.volunteers],
         "failures": failures,
         "work": dict(result.counts),
+    }
+    if result.faults:
+        report["faults"] = fault_report(result.faults)
+    return report
+
+
+def fault_report(outcomes: Sequence[FaultOutcome]) -> dict[str, Any]:
+    """``faults`` of ``report.json``: per kind, what the faulted runs of the default method's valid plans did."""
+    kinds: dict[str, list[FaultOutcome]] = {}
+    for outcome in outcomes:
+        kinds.setdefault(outcome.kind, []).append(outcome)
+    return {
+        "method": HEADLINE,
+        "programs": max((len(runs) for runs in kinds.values()), default=0),
+        "kinds": {kind: _fault_kind(runs) for kind, runs in kinds.items()},
+        "failures": [
+            {
+                "kind": o.kind,
+                "seed": o.seed,
+                "planned_steps": o.planned_steps,
+                "step": o.injected_step,
+                "detected": o.detected,
+                "reason": o.reason,
+            }
+            for o in outcomes
+            if o.injected and not o.reached
+        ],
+    }
+
+
+def _fault_kind(runs: Sequence[FaultOutcome]) -> dict[str, Any]:
+    injected = [r for r in runs if r.injected]
+    reached = [r for r in injected if r.reached]
+    extra = [r.executed_steps - r.planned_steps for r in reached]
+    over = [r.over_optimal for r in reached if r.over_optimal is not None]
+    times = [r.recovery_sim_s for r in reached if r.recoveries]
+    detected = Counter(r.detected or "none" for r in injected)
+    return {
+        "runs": len(runs),
+        "injected": len(injected),
+        "reached": len(reached),
+        "goal_rate": len(reached) / len(injected) if injected else None,
+        "false_successes": sum(r.false_success for r in runs),
+        "no_plan": sum(r.no_plan for r in injected),
+        "other_failures": sum(not r.reached and not r.no_plan for r in injected),
+        "extra_steps_mean": sum(extra) / len(extra) if extra else None,
+        "extra_steps_max": max(extra) if extra else None,
+        "replanned_steps_mean": sum(r.replanned_steps for r in reached) / len(reached) if reached else None,
+        "over_optimal_mean": sum(over) / len(over) if over else None,
+        "over_optimal_max": max(over) if over else None,
+        "over_optimal_runs": sum(o > 0 for o in over),
+        "recoveries_mean": sum(r.recoveries for r in injected) / len(injected) if injected else None,
+        "recovery_sim_s_mean": round(sum(times) / len(times), 2) if times else None,
+        "recovery_sim_s_max": max(times) if times else None,
+        "detected": dict(sorted(detected.items())),
     }
 
 

@@ -128,6 +128,50 @@ class Outcome:
 
 
 @dataclass(frozen=True)
+class FaultOutcome:
+    """One run of a valid plan of the default method with one seeded fault (``onedemo study --faults``).
+
+    Attributes:
+        kind: The fault's kind (``slip``, ``nudge``, ``move``, ``topple``).
+        seed: The fault's seed.
+        planned_steps: The plan's length.
+        problems: How many problems share the program.
+        injected: The fault fired (the scene offered a chance: a tower to topple, a grasp to slip).
+        reached: ``final.json`` says the goal was reached.
+        false_success: It says so, but the final scene grounded afresh does not satisfy the goal.
+        executed_steps: Steps that ran through every check, over every program of the run.
+        replanned_steps: Steps of the replans.
+        over_optimal: Steps run from the first deviation on beyond an optimal plan from the scene observed there
+            (``None`` unless the goal was reached after a replan).
+        recoveries: Deviations seen.
+        no_plan: The run stopped because no plan exists from the observed scene (a person must act).
+        detected: The fault kind the first deviation's facts showed.
+        recovery_sim_s: Simulated time from the first deviation to the end of the run.
+        replan_wall_s: Wall time spent grounding, replanning and regenerating (not in the report: not a seed's).
+        reason: Why the goal was not reached.
+        injected_step: The step at which the fault fired.
+    """
+
+    kind: str
+    seed: int
+    planned_steps: int
+    problems: int
+    injected: bool = False
+    reached: bool = False
+    false_success: bool = False
+    executed_steps: int = 0
+    replanned_steps: int = 0
+    over_optimal: int | None = None
+    recoveries: int = 0
+    no_plan: bool = False
+    detected: str = ""
+    recovery_sim_s: float = 0.0
+    replan_wall_s: float = 0.0
+    reason: str = ""
+    injected_step: int | None = None
+
+
+@dataclass(frozen=True)
 class CampaignResult:
     """Everything the report needs.
 
@@ -142,6 +186,7 @@ class CampaignResult:
         seconds: Wall time per stage.
         planner: The planner's registry name.
         optimal: Whether plans are optimal.
+        faults: The faulted runs of the default method's valid plans (``--faults``; empty otherwise).
     """
 
     volunteers: tuple[Volunteer, ...]
@@ -154,6 +199,7 @@ class CampaignResult:
     seconds: FrozenMap[str, float] = field(default_factory=FrozenMap)
     planner: str = STUDY_PLANNER
     optimal: bool = True
+    faults: tuple[FaultOutcome, ...] = ()
 
 
 def predicates_of(variant: Variant) -> PredicateSet:

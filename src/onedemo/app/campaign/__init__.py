@@ -17,7 +17,9 @@
    each skill's frame poses read from the cell just before the skill runs, as a camera in the loop would
    give them (``ExecutorConfig.live_frames``). Open loop accumulates the small placement errors of every
    step; closed loop shows what remains when perception corrects them.
-6. **Assemble** (:mod:`onedemo.app.campaign.outcomes`): each problem's outcome is built once, from its frozen
+6. **Fault** (with ``faults``, :mod:`onedemo.app.campaign.faults`): every valid plan of the default method runs
+   once more per fault kind with one seeded fault, monitored and recovering by replanning.
+7. **Assemble** (:mod:`onedemo.app.campaign.outcomes`): each problem's outcome is built once, from its frozen
    record (:class:`onedemo.app.campaign.problems.ProblemJob`) and the results of the work it shares.
 
 Plans are optimal (A* with LM-cut) by default: on three cubes the search costs nothing next to starting the
@@ -40,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from onedemo.app.campaign.demonstration import FLIP_COUNTS, demonstrate, demonstrate_volunteers, learn, spurious_flips
+from onedemo.app.campaign.faults import fault_jobs, run_faults
 from onedemo.app.campaign.outcomes import assemble_outcomes
 from onedemo.app.campaign.pool import START_METHODS, Progress, StartMethod, worker_pool
 from onedemo.app.campaign.problems import pose_problems
@@ -61,6 +64,7 @@ def run_campaign(
     progress: Progress | None = None,
     optimal: bool = True,
     start_method: StartMethod = "fork",
+    faults: tuple[str, ...] = (),
 ) -> CampaignResult:
     """Runs the whole campaign.
 
@@ -74,6 +78,7 @@ def run_campaign(
         progress: ``progress(stage, total)`` returns a callable ticked once per finished job.
         optimal: Optimal plans (A* with LM-cut) rather than ``lama-first``.
         start_method: How worker processes start, ``fork`` or ``spawn``; the result is the same.
+        faults: Fault kinds to run every valid plan of the default method with, one seeded fault per run.
 
     Returns:
         The result (``seconds`` holds the wall time of each stage).
@@ -98,6 +103,9 @@ def run_campaign(
         clock.lap("checking plans")
         ran = execute_programs(work, pool)
         clock.lap("executing in physics")
+        faulted = run_faults(fault_jobs(posed, work, checked, seed, faults), pool, planner) if faults else ()
+        if faults:
+            clock.lap("faulted runs")
     counts = {
         "planner_calls": len(replies),
         "reference_checks": len(checked),
@@ -116,6 +124,7 @@ def run_campaign(
         seconds=FrozenMap(clock.seconds),
         planner=planner,
         optimal=optimal,
+        faults=faulted,
     )
 
 

@@ -1,0 +1,464 @@
+"""Execution that notices and recovers: run monitored, and on a deviation replan from what the cell shows.
+
+:func:`run_recovering` runs a program in the physics cell with the monitor of :mod:`onedemo.sim.monitor`
+(``ExecutorConfig.monitor``). When the run stops at a deviation — a held object slipped, something moved
+between two steps, a step's contract failed — the executor has already stopped the motion and let the cell
+settle. Then, at most ``attempts`` times:
+
+1. **Ground the current scene**: the live network the monitor kept, with hysteresis, so a cube nudged towards
+   the edge of its spot still stands on it as it did.
+2. **Replan to the same goal with the same library**: the library's skills assembled into a domain over this
+   scene's objects, the goal literals of the plan (:func:`replan`, the planning use case of ``onedemo plan``:
+   a planner of :mod:`onedemo.planning.planners`, the plan validated, a missing plan diagnosed).
+3. **Regenerate the rest of the program** from the observed poses (:func:`onedemo.codegen.program.program_from_plan`
+   with the transit height, the DRL text, parsed and checked again), an open gripper that holds nothing is
+   opened first.
+4. **Continue**: the new program runs monitored from here, its steps numbered on from the ones done.
+
+Hysteresis keeps a cube nudged 4.5 cm on its 8 cm spot, but a fresh look at ``final.json`` would not count it
+there. So a goal literal that the live network satisfies and a fresh grounding of the same scene does not is
+taken up again (:func:`reseat`: a plan that makes it false — picking the cube up, unstacking what is on it —
+then one to the goal), as soon as it is seen; when no taught skill can, a person is asked to push it back.
+
+Every recovery is a :class:`Recovery`: the step (numbered across the whole run), the fault the observed facts
+show, the facts, a sentence, the new plan and the time. When no plan exists from the observed scene — a cube off
+every spot, or off the table, where no taught skill reaches it — the run stops safely where it is and says what
+a person must do (:func:`person_must`), with the planning diagnosis in words and in PDDL. The goal counts as
+reached only when the final live network satisfies every goal literal and a fresh grounding of the final
+scene does too.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from onedemo.codegen.cell import CellConfig
+from onedemo.codegen.program import format_drl_program, program_from_plan, transit_height
+from onedemo.planning.assembly import assemble
+from onedemo.planning.grounding import apply, ground_step
+from onedemo.planning.planners import DEFAULT_PLANNER
+from onedemo.planning.problem import Fact, build_problem, object_names
+from onedemo.planning.session import PlanReport, assembled_domain, plan_task
+from onedemo.planning.task import PlanStatus, make_task
+from onedemo.scene.files import Scene, scene_network
+from onedemo.scene.model import OBJECT
+from onedemo.scene.network import SemanticNetwork, Triplet
+from onedemo.scene.predicates import (
+    GRIPPER_EMPTY,
+    HOLDING,
+    OCCUPYING_SPOT,
+    STACKED_ON,
+    PredicateSet,
+    default_predicates,
+)
+from onedemo.sim.cell import Cell
+from onedemo.sim.contract import StepBinding
+from onedemo.sim.executor import Disturbance, ExecutionReport, ExecutorConfig, StepReport, execute
+from onedemo.sim.lowering import parse_program
+from onedemo.sim.program_form import Program
+from onedemo.sim.protocol import MujocoDriver
+from onedemo.skill.model import Skill
+
+DEFAULT_ATTEMPTS = 3
+GoalLiterals = Sequence[tuple[Triplet, bool]]
+
+
+@dataclass(frozen=True)
+class RecoveryConfig:
+    """How to recover.
+
+    Attributes:
+        attempts: Replans at most (after that the run stops).
+        planner: The planner's registry name.
+        timeout_s: Time limit of one planner call.
+        optimal: Ask for optimal plans (the fewest steps from the observed scene).
+    """
+
+    attempts: int = DEFAULT_ATTEMPTS
+    planner: str = DEFAULT_PLANNER
+    timeout_s: float = 30.0
+    optimal: bool = True
+
+
+@dataclass(frozen=True)
+class Recovery:
+    """One deviation and what was done about it.
+
+    Attributes:
+        step: The step (numbered across the whole run, from 1) before, during or after which it was seen.
+        fault: The fault the observed facts show (``slip``, ``nudge``, ``move``, ``topple``, ``drift``, ``deviation``).
+        when: ``before``, ``during`` or ``after`` the step.
+        facts: The facts that differed from what was expected, in PDDL with what was expected and found.
+        words: What was seen and done, in the teacher's words.
+        replanned: The new plan's steps as ``(skill, original object names)`` (empty without a plan).
+        t_s: When the deviation was seen (simulated time since the run began).
+        outcome: ``replanned``, ``no plan`` or ``gave up`` (no attempts left).
+        recovery_s: Wall time from the deviation to the regenerated program (grounding, planning, code).
+        diagnosis: Why there is no plan, in words and in PDDL (empty with a plan).
+        optimal_steps: The length of a plan to the goal from the observed scene, as the planner gives it (optimal
+            by default); ``None`` without one. Longer replans take up what holds only by memory first.
+    """
+
+    step: int
+    fault: str
+    when: str
+    facts: tuple[str, ...]
+    words: str
+    replanned: tuple[tuple[str, tuple[str, ...]], ...]
+    t_s: float
+    outcome: str
+    recovery_s: float
+    diagnosis: tuple[str, ...] = ()
+    optimal_steps: int | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        """The entry of ``final.json``'s ``recoveries``."""
+        return {
+            "step": self.step,
+            "fault": self.fault,
+            "when": self.when,
+            "facts": list(self.facts),
+            "words": self.words,
+            "replanned": [{"skill": skill, "args": list(args)} for skill, args in self.replanned],
+            "t": round(self.t_s, 3),
+            "outcome": self.outcome,
+            "diagnosis": list(self.diagnosis),
+        }
+
+
+@dataclass(frozen=True)
+class RecoveringRun:
+    """A monitored run with its recoveries.
+
+    Attributes:
+        execution: The whole run as one report: every step of every program, numbered on, the last status.
+        recoveries: Every deviation and what was done.
+        reached: The final live network satisfies every goal literal (and the last program completed).
+        unmet: The goal literals it does not satisfy, in PDDL.
+        person: What a person must do when the run stopped without reaching the goal (``None`` otherwise).
+        planned_steps: The steps of the program the run started with.
+    """
+
+    execution: ExecutionReport
+    recoveries: tuple[Recovery, ...]
+    reached: bool
+    unmet: tuple[str, ...]
+    person: str | None
+    planned_steps: int
+
+    @property
+    def executed_steps(self) -> int:
+        """Steps that ran through every check, over every program."""
+        return self.execution.completed
+
+
+def run_recovering(
+    cell: Cell,
+    program: Program | str,
+    steps: Sequence[StepBinding],
+    skills: Sequence[Skill],
+    goal: GoalLiterals,
+    config: ExecutorConfig | None = None,
+    recovery: RecoveryConfig | None = None,
+    disturbance: Disturbance | None = None,
+    predicates: PredicateSet | None = None,
+) -> RecoveringRun:
+    """Runs a program monitored, replanning and regenerating the rest of it after each deviation.
+
+    Args:
+        cell: The cell in the program's initial state.
+        program: The program (DRL text or checked).
+        steps: Its plan steps.
+        skills: The library's skills, to replan with (every skill, not only the plan's).
+        goal: The goal literals over original names, as ``(fact, must hold)``.
+        config: How to drive the cell (``monitor`` is switched on).
+        recovery: How to recover.
+        disturbance: What acts on the cell (seeded faults), if anything.
+        predicates: The predicate set.
+
+    Raises:
+        ProgramError: The first program is outside the DRL subset or exceeds a bound of the cell.
+    """
+    config = replace(config or ExecutorConfig(), monitor=True)
+    recovery = recovery or RecoveryConfig()
+    t0 = cell.t_s
+    done: list[StepReport] = []
+    recoveries: list[Recovery] = []
+    network: SemanticNetwork | None = None
+    first, attempt, person = 1, 0, None
+    bindings: Sequence[StepBinding] = steps
+    current: Program | str = program
+    wall = sim = 0.0
+    while True:
+        report = execute(cell, current, bindings, config, None, predicates, disturbance, network, first)
+        wall, sim = wall + report.wall_time_s, sim + report.sim_time_s
+        done += [replace(s, index=first + s.index - 1) for s in report.steps]
+        network = report.network
+        unmet = _unmet(goal, network)
+        remembered = _remembered(goal, network, report.final, predicates)
+        if report.ok and not unmet and not remembered:
+            break
+        if report.deviation is None and not report.ok:
+            break  # a program that disagrees with its plan: nothing to recover from
+        started = time.perf_counter()
+        seen = _what(report, first, unmet, remembered, cell.t_s)
+        t_seen = seen.t_s - t0
+        if attempt >= recovery.attempts:
+            person = f"stopped after {attempt} recoveries: {seen.words}; a person must look at the cell"
+            recoveries.append(_entry(seen, t_seen, person, (), "gave up", 0.0))
+            break
+        attempt += 1
+        planned = reseat(skills, network, goal, remembered, predicates, recovery) if remembered else None
+        if planned is None and report.ok and not unmet:  # the goal holds only by memory, and stays so
+            person = _push_back(network, remembered)
+            recoveries.append(_entry(seen, t_seen, f"{seen.words}; {person}", (), "no plan", 0.0))
+            break
+        direct = replan(skills, network, goal, predicates, recovery)
+        optimal = len(direct.result.steps) if direct.is_solved else None
+        planned = planned or direct
+        if not planned.is_solved:
+            lines = tuple(planned.diagnosis.lines() if planned.diagnosis else [planned.reason])
+            person = person_must(network, planned)
+            words = f"{seen.words}; {person}"
+            recoveries.append(_entry(seen, t_seen, words, (), "no plan", time.perf_counter() - started, lines))
+            break
+        _release_if_empty(cell, network, config)
+        network = cell.network(network, predicates)
+        current, bindings = regenerate(planned, network, config.cell)
+        first += report.completed
+        told = " ".join(s.pddl() for s in bindings) or "nothing: the goal holds"
+        words = f"{seen.words}; replanned from the observed scene: {told}"
+        replanned = tuple((s.name, s.objects) for s in bindings)
+        spent = time.perf_counter() - started
+        recoveries.append(_entry(seen, t_seen, words, replanned, "replanned", spent, optimal_steps=optimal))
+    last = report
+    told = f"{len(recoveries)} recover{'y' if len(recoveries) == 1 else 'ies'}, then " if recoveries else ""
+    whole = ExecutionReport(
+        last.status,
+        told + last.reason,
+        tuple(done),
+        None if last.failed_step is None else first + last.failed_step - 1,
+        sim,
+        wall,
+        last.final,
+        last.network,
+        last.deviation,
+    )
+    unmet = _unmet(goal, last.network)
+    remembered = _remembered(goal, last.network, last.final, predicates) if last.ok and not unmet else ()
+    reached = last.ok and not unmet and not remembered
+    unmet += tuple(f"{fact} (only by memory)" for fact, _ in remembered)
+    if not reached and person is None:
+        person = f"the run ended without the goal: {last.reason}; a person must look at the cell"
+    return RecoveringRun(whole, tuple(recoveries), reached, unmet, None if reached else person, len(steps))
+
+
+def reseat(
+    skills: Sequence[Skill],
+    network: SemanticNetwork,
+    goal: GoalLiterals,
+    remembered: GoalLiterals,
+    predicates: PredicateSet | None = None,
+    recovery: RecoveryConfig | None = None,
+) -> PlanReport | None:
+    """A plan that takes up again what holds only by memory and puts it back: undo those facts, then the goal.
+
+    A cube nudged 4.5 cm still stands on its 8 cm spot by hysteresis, but a fresh look at the scene would not
+    count it there. The first plan makes those goal facts false (it picks the cube up, unstacking what is on
+    it), the second reaches the goal from the state that leaves; both are optimal when asked for. ``None``
+    when either has no plan.
+    """
+    recovery = recovery or RecoveryConfig()
+    undo = [(fact, not value) for fact, value in remembered]
+    holding = [(f, v) for f, v in goal if (f, v) not in remembered and (f in network.facts) == v]
+    for first_goal in (undo + holding, undo):  # keep what already holds, if the undoing can
+        planned = _then(skills, network, goal, first_goal, predicates, recovery)
+        if planned is not None:
+            return planned
+    return None
+
+
+def _then(
+    skills: Sequence[Skill],
+    network: SemanticNetwork,
+    goal: GoalLiterals,
+    first_goal: GoalLiterals,
+    predicates: PredicateSet | None,
+    recovery: RecoveryConfig,
+) -> PlanReport | None:
+    """A plan to ``first_goal``, then one from where it leaves to ``goal``, as one plan (``None`` without)."""
+    first = replan(skills, network, first_goal, predicates, recovery)
+    if not first.is_solved:
+        return None
+    task = first.task
+    state = frozenset(task.problem.init)
+    for step in first.result.steps:
+        state = apply(state, ground_step(task.domain.action(step.skill), step.args))
+    names = object_names(network, task.domain)
+    facts = tuple(
+        sorted(
+            Fact(t.label, tuple(names[n] for n in t.nodes), not value)
+            for t, value in goal
+            if t.label in task.domain.predicates
+        )
+    )
+    problem = replace(task.problem, name="recovery", init=tuple(sorted(state)), goal=facts)
+    second = make_task(task.domain, problem)
+    result, validation, diagnosis = plan_task(second, recovery.planner, recovery.timeout_s, recovery.optimal)
+    if result.status != PlanStatus.SOLVED or validation is None or not validation.is_valid:
+        return None
+    whole = replace(result, steps=(*first.result.steps, *result.steps))
+    return PlanReport(second, first.assembly, network, whole, validation, diagnosis)
+
+
+def replan(
+    skills: Sequence[Skill],
+    network: SemanticNetwork,
+    goal: GoalLiterals,
+    predicates: PredicateSet | None = None,
+    recovery: RecoveryConfig | None = None,
+) -> PlanReport:
+    """Plans from a grounded scene to the goal literals with the library's skills (validated, or diagnosed)."""
+    recovery = recovery or RecoveryConfig()
+    predicates = predicates or default_predicates()
+    assembly = assemble(skills)
+    domain = assembled_domain(assembly, network, predicates)
+    names = object_names(network, domain)
+    facts = [
+        Fact(t.label, tuple(names[n] for n in t.nodes), not value) for t, value in goal if t.label in domain.predicates
+    ]
+    task = make_task(domain, build_problem(domain, network, facts, "recovery"))
+    result, validation, diagnosis = plan_task(task, recovery.planner, recovery.timeout_s, recovery.optimal)
+    return PlanReport(task, assembly, network, result, validation, diagnosis)
+
+
+def regenerate(planned: PlanReport, network: SemanticNetwork, cell: CellConfig) -> tuple[Program, list[StepBinding]]:
+    """The rest of the program from the observed poses: DRL text checked by the parser, and its steps' contracts."""
+    heights = [node.size_m[2] for node in network.nodes.values() if node.kind == OBJECT]
+    transit = transit_height(heights, network.table_z)
+    steps = planned.result.steps
+    program = program_from_plan(steps, planned.assembly.skills, network.poses, transit, cell=cell)
+    text = format_drl_program(program)
+    bindings = [StepBinding(planned.task.domain.action(s.skill), s.original_args) for s in steps]
+    return parse_program(text, "<recovery>"), bindings
+
+
+def person_must(network: SemanticNetwork, planned: PlanReport) -> str:
+    """What a person must do when no plan exists: the objects no skill can reach, else the diagnosis."""
+    gripper = next(n for n, node in network.nodes.items() if node.kind == "gripper")
+    stranded = []
+    for name, node in sorted(network.nodes.items()):
+        if node.kind != OBJECT or network.holds(HOLDING, gripper, name) or name not in network.poses:
+            continue
+        if any(t.label in (STACKED_ON, OCCUPYING_SPOT) and t.nodes[0] == name for t in network.facts):
+            continue
+        x, y, z = network.poses[name].position
+        where = "fell off the table" if z < network.table_z else "stands on no spot and on no other object"
+        stranded.append(f"'{name}' {where} (at {x:.2f}, {y:.2f}, {z:.2f} m)")
+    reason = planned.diagnosis.reason if planned.diagnosis is not None else planned.reason
+    if stranded:
+        return (
+            "no plan from the observed scene: "
+            + "; ".join(stranded)
+            + ", where no taught skill can pick it up: a person must put it on a free spot, then run again"
+            + f" (diagnosis: {reason})"
+        )
+    return f"no plan from the observed scene: {reason}; a person must arrange the cell so that the taught skills apply"
+
+
+@dataclass(frozen=True)
+class _Seen:
+    step: int
+    fault: str
+    when: str
+    words: str
+    facts: tuple[str, ...]
+    t_s: float
+
+
+def _what(report: ExecutionReport, first: int, unmet: Sequence[str], remembered: GoalLiterals, now_s: float) -> _Seen:
+    """The step (numbered on), fault kind, when, sentence, facts and time of what stopped a program."""
+    deviation = report.deviation
+    if deviation is None and remembered:  # the goal holds, but only because it held before
+        step = first + max(0, len(report.steps) - 1)
+        facts = tuple(f"{fact} holds only by memory: a fresh look does not see it" for fact, _ in remembered)
+        words = (
+            "the program ended and the goal holds only by memory (hysteresis): "
+            + " ".join(str(fact) for fact, _ in remembered)
+            + " would not be seen in a fresh look at the scene; taking it up and putting it back"
+        )
+        return _Seen(step, "drift", "after", words, facts, now_s)
+    if deviation is None:  # the program completed but the goal does not hold
+        step = first + max(0, len(report.steps) - 1)
+        words = "the program ended but the goal does not hold: " + " ".join(unmet)
+        return _Seen(step, "deviation", "after", words, tuple(f"{u} expected true, found false" for u in unmet), now_s)
+    facts = tuple(str(f) for f in deviation.facts) + tuple(str(d) for d in deviation.displaced)
+    return _Seen(deviation.step, deviation.kind, deviation.when, deviation.words, facts, deviation.t_s)
+
+
+def _entry(
+    seen: _Seen,
+    t_s: float,
+    words: str,
+    replanned: tuple[tuple[str, tuple[str, ...]], ...],
+    outcome: str,
+    recovery_s: float,
+    diagnosis: tuple[str, ...] = (),
+    optimal_steps: int | None = None,
+) -> Recovery:
+    return Recovery(
+        seen.step,
+        seen.fault,
+        seen.when,
+        seen.facts,
+        words,
+        replanned,
+        t_s,
+        outcome,
+        recovery_s,
+        diagnosis,
+        optimal_steps,
+    )
+
+
+def _push_back(network: SemanticNetwork, remembered: GoalLiterals) -> str:
+    """What a person must do about goal facts that hold only by memory: push each object back onto its support."""
+    told = []
+    for fact, _ in remembered:
+        obj, support = fact.nodes[0], fact.nodes[-1]
+        if obj in network.poses and support in network.poses:
+            offset = np.subtract(network.poses[obj].position[:2], network.poses[support].position[:2])
+            told.append(f"'{obj}' is {100 * float(np.hypot(*offset)):.1f} cm from the centre of '{support}'")
+    where = "; ".join(told) or " ".join(str(fact) for fact, _ in remembered)
+    return (
+        f"the goal holds only by memory ({where}) and no taught skill can take it up and put it back: "
+        "a person must push it back onto the centre of its support"
+    )
+
+
+def _remembered(
+    goal: GoalLiterals, network: SemanticNetwork, final: Scene, predicates: PredicateSet | None
+) -> tuple[tuple[Triplet, bool], ...]:
+    """The goal literals the live network satisfies but a fresh grounding of the scene does not."""
+    fresh = scene_network(final, predicates)
+    return tuple(
+        (fact, value) for fact, value in goal if (fact in network.facts) == value and (fact in fresh.facts) != value
+    )
+
+
+def _unmet(goal: GoalLiterals, network: SemanticNetwork) -> tuple[str, ...]:
+    return tuple((str(fact) if value else f"(not {fact})") for fact, value in goal if (fact in network.facts) != value)
+
+
+def _release_if_empty(cell: Cell, network: SemanticNetwork, config: ExecutorConfig) -> None:
+    """A closed gripper that holds nothing is opened before the new program (its skills start open)."""
+    gripper = next(n for n, node in network.nodes.items() if node.kind == "gripper")
+    if network.gripper_closed and network.holds(GRIPPER_EMPTY, gripper):
+        driver = MujocoDriver(cell)
+        driver.grip(False)
+        driver.wait(config.settle_s)
