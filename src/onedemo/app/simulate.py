@@ -25,6 +25,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 from onedemo.app.plan import CELL_FILE
 from onedemo.app.recovery import Recovery, RecoveryConfig, run_recovering
@@ -38,10 +39,11 @@ from onedemo.scene.network import Triplet
 from onedemo.scene.predicate_file import load_predicates
 from onedemo.scene.predicates import PredicateSet
 from onedemo.sim.cell import Cell
-from onedemo.sim.contract import bindings_from_plan, goal_from_plan
+from onedemo.sim.contract import StepBinding, bindings_from_plan, goal_from_plan
 from onedemo.sim.executor import ExecutionReport, ExecutorConfig, execute
 from onedemo.sim.faults import FaultInjector, Injected
 from onedemo.sim.lowering import parse_program
+from onedemo.sim.program_form import Program
 from onedemo.sim.render import RenderError, save_png
 from onedemo.skill.model import Skill
 
@@ -107,17 +109,8 @@ def simulate_folder(
             or a monitored run is asked for without the skill library.
     """
     folder = Path(folder)
-    init = read_scene(folder / "init.json")
-    program_path = folder / "program.drl"
-    if not program_path.exists() and (folder / "diagnosis.txt").exists():
-        raise ProgramError(str(program_path), 0, "expected a program, found none: the planner found no plan")
-    text = read_text(program_path, ProgramError)
-    program = parse_program(text, str(program_path))
-    plan_path = folder / "plan.json"
-    steps = bindings_from_plan(plan_path, skills, program.functions) if plan_path.exists() else []
-    predicates = load_predicates(folder / PREDICATES_FILE) if (folder / PREDICATES_FILE).is_file() else None
-    goal = _goal(folder, predicates)
-    cell = Cell.from_scene(init)
+    cell = Cell.from_scene(read_scene(folder / "init.json"))
+    prepared = _prepare(folder, skills, config, None)
     written: list[Path] = []
     note = None
     try:
@@ -125,32 +118,8 @@ def simulate_folder(
             written.append(save_png(cell, folder / "start.png"))
     except RenderError as err:
         note = str(err)
-    config = config or ExecutorConfig()
-    if (folder / CELL_FILE).is_file():  # the robot cell the programs were made for
-        config = replace(config, cell=load_cell(folder / CELL_FILE))
-    monitored = recover or faults is not None
-    recovered = None
-    injector = None
-    if monitored:
-        if skills is None:
-            raise ProgramError(str(folder), 0, "expected the skill library (--library LIB) to replan with, found none")
-        injector = FaultInjector(faults or (), fault_seed, steps, predicates) if faults else None
-        recovered = run_recovering(cell, program, steps, skills, goal, config, recovery, injector, predicates)
-        report, unmet = recovered.execution, recovered.unmet
-    else:
-        report = execute(cell, program, steps, config, predicates=predicates)
-        unmet = tuple(_pddl(fact, value) for fact, value in goal if (fact in report.network.facts) != value)
-    final = json.loads(format_scene(cell.scene(str(folder / "final.json"))))
-    final["goal_reached"] = report.ok and not unmet
-    if recovered is not None:
-        final["recoveries"] = [r.to_json() for r in recovered.recoveries]
-        final["faults"] = [
-            {"kind": i.kind, "step": i.step, "t": round(i.t_s, 3), "objects": list(i.objects), "words": i.words}
-            for i in (injector.injected if injector is not None else [])
-        ]
-        if recovered.person is not None:
-            final["person"] = recovered.person
-    write_atomic(folder / "final.json", dumps(final))
+    result = _run(prepared, cell, skills, faults, fault_seed, recover, recovery)
+    write_atomic(folder / "final.json", dumps(final_json(result, cell, str(folder / "final.json"))))
     try:
         if images and note is None:
             written.append(save_png(cell, folder / "end.png"))
@@ -159,19 +128,118 @@ def simulate_folder(
     for name in ("start.png", "end.png"):  # images of an earlier run would show another outcome
         if folder / name not in written:
             (folder / name).unlink(missing_ok=True)
-    if recovered is None:
-        return SimulationResult(report, goal, unmet, tuple(written), note)
+    return replace(result, images=tuple(written), note=note)
+
+
+def execute_folder(
+    folder: Path | str,
+    cell: Cell,
+    skills: tuple[Skill, ...] | None = None,
+    config: ExecutorConfig | None = None,
+    faults: tuple[str, ...] | None = None,
+    fault_seed: int = 0,
+    recover: bool = False,
+    recovery: RecoveryConfig | None = None,
+    predicates: PredicateSet | None = None,
+) -> SimulationResult:
+    """Executes a plan folder's program on ``cell`` as it is now, with every check, and judges ``DIR``'s goal.
+
+    The part of :func:`simulate_folder` after the cell is built, for a caller that owns a live cell (the teach
+    pendant runs its plans on the cell the person arranged). Nothing is written; :func:`final_json` gives the
+    ``final.json`` document.
+
+    Args:
+        folder: The output folder of ``onedemo plan``.
+        cell: The cell to run on; it is left in the end state.
+        skills: As for :func:`simulate_folder`.
+        config: How the executor drives the cell; ``DIR/cell.yaml`` gives its robot cell.
+        faults: As for :func:`simulate_folder`.
+        fault_seed: The seed of the faults.
+        recover: Monitor and recover without injecting faults.
+        recovery: How to recover (attempts, planner).
+        predicates: The predicate set; ``DIR/predicates.yaml`` (or the defaults) when omitted.
+
+    Raises:
+        InputError: As for :func:`simulate_folder`.
+    """
+    return _run(_prepare(Path(folder), skills, config, predicates), cell, skills, faults, fault_seed, recover, recovery)
+
+
+@dataclass(frozen=True)
+class _Prepared:
+    """A plan folder read and checked, ready to run: the program, its steps, the goal, how to drive the cell."""
+
+    folder: Path
+    program: Program
+    steps: list[StepBinding]
+    predicates: PredicateSet | None
+    goal: tuple[tuple[Triplet, bool], ...]
+    config: ExecutorConfig
+
+
+def _prepare(
+    folder: Path, skills: tuple[Skill, ...] | None, config: ExecutorConfig | None, predicates: PredicateSet | None
+) -> _Prepared:
+    program_path = folder / "program.drl"
+    if not program_path.exists() and (folder / "diagnosis.txt").exists():
+        raise ProgramError(str(program_path), 0, "expected a program, found none: the planner found no plan")
+    program = parse_program(read_text(program_path, ProgramError), str(program_path))
+    plan_path = folder / "plan.json"
+    steps = bindings_from_plan(plan_path, skills, program.functions) if plan_path.exists() else []
+    if predicates is None and (folder / PREDICATES_FILE).is_file():
+        predicates = load_predicates(folder / PREDICATES_FILE)
+    config = config or ExecutorConfig()
+    if (folder / CELL_FILE).is_file():  # the robot cell the programs were made for
+        config = replace(config, cell=load_cell(folder / CELL_FILE))
+    return _Prepared(folder, program, steps, predicates, _goal(folder, predicates), config)
+
+
+def _run(
+    prepared: _Prepared,
+    cell: Cell,
+    skills: tuple[Skill, ...] | None,
+    faults: tuple[str, ...] | None,
+    fault_seed: int,
+    recover: bool,
+    recovery: RecoveryConfig | None,
+) -> SimulationResult:
+    program, steps, goal, predicates = prepared.program, prepared.steps, prepared.goal, prepared.predicates
+    if not (recover or faults is not None):
+        report = execute(cell, program, steps, prepared.config, predicates=predicates)
+        unmet = tuple(_pddl(fact, value) for fact, value in goal if (fact in report.network.facts) != value)
+        return SimulationResult(report, goal, unmet, (), None)
+    if skills is None:
+        raise ProgramError(
+            str(prepared.folder), 0, "expected the skill library (--library LIB) to replan with, found none"
+        )
+    injector = FaultInjector(faults or (), fault_seed, steps, predicates) if faults else None
+    recovered = run_recovering(cell, program, steps, skills, goal, prepared.config, recovery, injector, predicates)
     return SimulationResult(
-        report,
+        recovered.execution,
         goal,
-        unmet,
-        tuple(written),
-        note,
+        recovered.unmet,
+        (),
+        None,
         recovered.recoveries,
         tuple(injector.injected) if injector is not None else (),
         recovered.person,
         True,
     )
+
+
+def final_json(result: SimulationResult, cell: Cell, source: str) -> dict[str, Any]:
+    """``final.json``: the cell's end state as a scene file, ``goal_reached`` and, when monitored, the recoveries."""
+    final: dict[str, Any] = json.loads(format_scene(cell.scene(source)))
+    final["goal_reached"] = result.reached
+    if result.monitored:
+        final["recoveries"] = [r.to_json() for r in result.recoveries]
+        final["faults"] = [
+            {"kind": i.kind, "step": i.step, "t": round(i.t_s, 3), "objects": list(i.objects), "words": i.words}
+            for i in result.injected
+        ]
+        if result.person is not None:
+            final["person"] = result.person
+    return final
 
 
 def _goal(folder: Path, predicates: PredicateSet | None) -> tuple[tuple[Triplet, bool], ...]:

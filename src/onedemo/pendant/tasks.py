@@ -6,36 +6,31 @@ the library's skills through :func:`onedemo.planning.session.plan_scenes` (a goa
 folder exactly as ``onedemo plan`` does (:func:`onedemo.app.plan.write_plan_folder`: ``program.drl``,
 ``program.script``, ``plan.json``, …). :func:`plan_doc` tells the plan in words.
 
-:func:`run_plan` executes the folder's ``program.drl`` on a cell with :func:`onedemo.sim.executor.execute`: before
-and after each step the live network is grounded and the step's preconditions and effects checked. The goal is
-then judged as ``onedemo simulate`` judges it: the relational facts of the goal scene
-(:func:`onedemo.planning.problem.goal_triplets`) and the goal literals ``plan.json`` records must hold.
+:func:`run_plan` executes the folder's ``program.drl`` on the live cell through ``onedemo simulate``'s own
+:func:`onedemo.app.simulate.execute_folder`: before and after each step the live network is grounded and the step's
+preconditions and effects checked, and the goal is judged as ``onedemo simulate`` judges it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from onedemo.app.plan import CELL_FILE, CellFile, step_words, write_plan_folder
-from onedemo.codegen.cell import load_cell
+from onedemo.app.plan import CellFile, step_words, write_plan_folder
+from onedemo.app.simulate import execute_folder
 from onedemo.errors import InputError, LibraryError
 from onedemo.jsonfile import read_text
 from onedemo.library import load_library
 from onedemo.pendant.refused import PendantError, error_text
-from onedemo.planning.problem import goal_triplets
 from onedemo.planning.session import PlanReport, plan_scenes
 from onedemo.planning.task import Step
 from onedemo.scene.codec import SCENE_FORMAT, frame_json, header_json
-from onedemo.scene.files import Scene, scene_network
-from onedemo.scene.network import Triplet
+from onedemo.scene.files import Scene
 from onedemo.scene.predicates import PredicateSet
 from onedemo.sim.cell import Cell
-from onedemo.sim.contract import bindings_from_plan, goal_from_plan
-from onedemo.sim.executor import ExecutorConfig, StepReport, execute
-from onedemo.sim.lowering import parse_program
+from onedemo.sim.executor import StepReport
 
 
 @dataclass(frozen=True)
@@ -102,41 +97,27 @@ def plan_doc(plan: PlannedTask) -> dict[str, Any]:
 def run_plan(plan: PlannedTask, cell: Cell, library: Path, predicates: PredicateSet, replanned: bool) -> dict[str, Any]:
     """Executes the plan folder's program on ``cell`` with every check and judges the goal; ``/api/run``'s answer.
 
+    The run is ``onedemo simulate``'s own (:func:`onedemo.app.simulate.execute_folder`), on the live cell.
+
     Raises:
         PendantError: The folder's program or plan is unreadable (422).
     """
-    folder = plan.folder
     lib = load_library(library, must_exist=False)
     try:
-        program = parse_program(read_text(folder / "program.drl"), str(folder / "program.drl"))
-        steps = bindings_from_plan(folder / "plan.json", lib.skills, program.functions)
-        config = ExecutorConfig()
-        if (folder / CELL_FILE).is_file():  # the robot cell the programs were made for
-            config = replace(config, cell=load_cell(folder / CELL_FILE))
-        report = execute(cell, program, steps, config, predicates=predicates)
+        result = execute_folder(plan.folder, cell, lib.skills, predicates=predicates)
     except InputError as err:
         raise PendantError(error_text(err), 422) from err
-    goal = goal_literals(plan, predicates)
-    unmet = [str(f) if v else f"(not {f})" for f, v in goal if (f in report.network.facts) != v]
+    report = result.execution
     final = cell.scene("final.json")
     return {
-        "goal_reached": report.ok and not unmet,
+        "goal_reached": result.reached,
         "status": report.status.value,
         "reason": report.reason,
-        "unmet": unmet,
+        "unmet": list(result.unmet),
         "replanned": replanned,
         "steps": [_step_doc(s, plan.report.result.steps) for s in report.steps],
         "final": {**header_json(final.header, SCENE_FORMAT), **frame_json(final.observation)},
     }
-
-
-def goal_literals(plan: PlannedTask, predicates: PredicateSet) -> list[tuple[Triplet, bool]]:
-    """The goal as ``onedemo simulate`` judges it: the goal scene's relational facts and ``plan.json``'s literals."""
-    literals: set[tuple[Triplet, bool]] = set()
-    if plan.goal is not None:
-        literals.update((f, True) for f in goal_triplets(scene_network(plan.goal, predicates)))
-    literals.update(goal_from_plan(plan.folder / "plan.json") or [])
-    return sorted(literals)
 
 
 def _step_doc(step: StepReport, planned: Sequence[Step]) -> dict[str, Any]:
