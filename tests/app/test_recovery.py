@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from onedemo.app.learn import save_skills
+from onedemo.app.plan import read_plan_skills
 from onedemo.app.recovery import run_recovering
 from onedemo.app.scenarios import scene_of, teach_in_physics, tower_poses
 from onedemo.app.simulate import simulate_folder
@@ -178,13 +179,30 @@ def test_without_faults_simulate_is_unchanged_and_the_monitor_raises_no_false_al
     assert json.loads((watched / "final.json").read_text(encoding="utf-8"))["recoveries"] == []
 
 
-def test_faults_without_a_library_or_of_an_unknown_kind_are_bad_input(
+def test_faults_replan_with_the_skills_the_plan_folder_carries(plan_dir: Path, tmp_path: Path) -> None:
+    folder = Path(shutil.copytree(plan_dir, tmp_path / "out"))
+    carried = read_plan_skills(folder)
+    assert carried is not None
+    assert [s.name for s in carried] == [s.name for s in load_library(plan_dir.parent / "lib").skills]
+    assert main(["simulate", str(folder), "--faults", "move", "--fault-seed", "1", "--no-images"]) == 0
+    final = json.loads((folder / "final.json").read_text(encoding="utf-8"))
+    assert final["goal_reached"] and final["recoveries"]
+
+
+def test_faults_without_any_skills_or_of_an_unknown_kind_are_bad_input(
     plan_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     folder = Path(shutil.copytree(plan_dir, tmp_path / "out"))
+    (folder / "skills.json").unlink()
     assert main(["simulate", str(folder), "--faults", "slip"]) == 2
     err = capsys.readouterr().err.strip()
-    assert err == "error: --library: expected the skill library to replan with (--faults, --recover), found none"
+    assert err == (
+        f"error: {folder}:0: expected the skill library to replan with (--library LIB, or the plan's skills.json), "
+        "found none"
+    )
+    (folder / "skills.json").write_text('{"format": "onedemo-plan-skills", "version": 1, "skills": [{}]}')
+    assert main(["simulate", str(folder), "--faults", "slip"]) == 2
+    assert capsys.readouterr().err.startswith(f"error: {folder / 'skills.json'}:0: skills[0]: ")
     lib = str(plan_dir.parent / "lib")
     assert main(["simulate", str(folder), "--library", lib, "--faults", "slip,wobble"]) == 2
     assert "expected fault kinds among slip, nudge, move, topple, found 'slip,wobble'" in capsys.readouterr().err

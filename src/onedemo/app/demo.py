@@ -121,7 +121,7 @@ def plan_tower(out: Path, library: Library, camera: bool = False, cell: CellFile
     write_scene(out / "goal.json", goal)
     report = plan_scenes(library.skills, init, goal)
     folder = out / "plan"
-    write_plan_folder(folder, report, init, goal, cell=cell)
+    write_plan_folder(folder, report, init, goal, cell=cell, library=library.skills)
     return TowerPlan(report, folder, init, errors)
 
 

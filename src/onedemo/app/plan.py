@@ -14,6 +14,7 @@ rendered first and then written atomically; the text is deterministic.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -22,7 +23,7 @@ from onedemo.codegen.cell import CellConfig, CellError, load_cell
 from onedemo.codegen.program import format_drl_program, program_from_plan, transit_height
 from onedemo.codegen.urscript import format_urscript_program
 from onedemo.errors import InputError, LibraryError
-from onedemo.jsonfile import dumps, read_text, write_atomic
+from onedemo.jsonfile import dumps, read_json, read_text, write_atomic
 from onedemo.library import PREDICATES_FILE, load_library
 from onedemo.names import original_name
 from onedemo.planning.contracts import contract_json
@@ -34,10 +35,15 @@ from onedemo.scene.model import OBJECT
 from onedemo.scene.predicates import default_predicates
 from onedemo.sim.program_check import check_programs
 from onedemo.skill.model import Skill
+from onedemo.skill.record import skill_from_json
+from onedemo.skill.record_checks import RecordError, describe
 
 PLAN_FILES = ("plan.txt", "plan.json", "program.drl", "program.script")
 CELL_FILE = "cell.yaml"
 """The robot cell the programs were made for, when ``plan --cell`` gave one; ``simulate`` drives the cell by it."""
+SKILLS_FILE = "skills.json"
+"""The library's skill records the plan was made with: ``simulate --faults`` replans with them (no ``--library``)."""
+SKILLS_FORMAT = "onedemo-plan-skills"
 
 OWNED_FILES = (
     *PLAN_FILES,
@@ -49,6 +55,7 @@ OWNED_FILES = (
     "goal.json",
     PREDICATES_FILE,
     CELL_FILE,
+    SKILLS_FILE,
     "final.json",
     "start.png",
     "end.png",
@@ -105,7 +112,7 @@ def plan_into_folder(
         predicates=lib.predicates,
     )
     relations = read_text(lib.predicates_file, LibraryError) if lib.predicates_file is not None else None
-    written = write_plan_folder(out, report, init_scene, goal_scene, relations, cell_file)
+    written = write_plan_folder(out, report, init_scene, goal_scene, relations, cell_file, lib.skills)
     return PlanOutcome(report, Path(out), tuple(written))
 
 
@@ -115,6 +122,7 @@ def render_plan_folder(
     goal: Scene | None,
     relations: str | None = None,
     cell: CellFile | None = None,
+    library: Sequence[Skill] = (),
 ) -> dict[str, str]:
     """Every file of the output folder, name → text.
 
@@ -125,6 +133,8 @@ def render_plan_folder(
         relations: The library's predicates file, copied so that ``simulate`` grounds with it.
         cell: The robot cell the programs are for and its file's text, copied as ``cell.yaml`` (the built-in cell
             when omitted).
+        library: The library's skills, copied as ``skills.json`` (a recovering ``simulate`` replans with them);
+            none when empty.
 
     Raises:
         ProgramError: A generated program fails its own check (a bug: nothing is written then).
@@ -141,6 +151,9 @@ def render_plan_folder(
         files[PREDICATES_FILE] = relations
     if cell is not None:
         files[CELL_FILE] = cell.text
+    if library:
+        records = [skill.to_json() for skill in sorted(library, key=lambda skill: skill.name)]
+        files[SKILLS_FILE] = dumps({"format": SKILLS_FORMAT, "version": 1, "skills": records})
     if not report.is_solved:
         lines = [report.reason, *(report.diagnosis.lines()[1:] if report.diagnosis else [])]
         files["diagnosis.txt"] = "\n".join(lines) + "\n"
@@ -203,14 +216,15 @@ def write_plan_folder(
     goal: Scene | None,
     relations: str | None = None,
     cell: CellFile | None = None,
+    library: Sequence[Skill] = (),
 ) -> list[Path]:
-    """Writes the output folder and returns the written paths, sorted.
+    """Writes the output folder (:func:`render_plan_folder`) and returns the written paths, sorted.
 
     Raises:
         InputError: The folder cannot be written.
     """
     out = Path(out)
-    files = render_plan_folder(report, init, goal, relations, cell)
+    files = render_plan_folder(report, init, goal, relations, cell, library)
     try:
         for name in OWNED_FILES:
             if name not in files:
@@ -235,3 +249,32 @@ def step_words(step: Step, skill: Skill) -> str:
         told.append(template.format(*names) if template else f"{lit.label}({', '.join(names)})")
     args = ", ".join(repr(binding[p.var]) for p in skill.parameters)
     return f"{skill.name}({args}): afterwards " + ("; ".join(told) if told else "nothing new holds")
+
+
+def read_plan_skills(folder: Path | str) -> tuple[Skill, ...] | None:
+    """The skill records a plan folder carries (``skills.json``), each checked as a library's; ``None`` without one.
+
+    Raises:
+        LibraryError: The file is not a list of valid skill records; the message names the field.
+    """
+    path = Path(folder) / SKILLS_FILE
+    if not path.is_file():
+        return None
+    document = read_json(path, LibraryError)
+    if not isinstance(document, dict) or document.get("format") != SKILLS_FORMAT:
+        raise LibraryError(str(path), 0, f"expected the plan's skills (format {SKILLS_FORMAT!r}), found another file")
+    if document.get("version") != 1:
+        raise LibraryError(str(path), 0, f"field 'version': expected 1, found {describe(document.get('version'))}")
+    records = document.get("skills")
+    if not isinstance(records, list):
+        raise LibraryError(str(path), 0, f"field 'skills': expected a list, found {describe(records)}")
+    skills = []
+    for i, record in enumerate(records):
+        try:
+            skills.append(skill_from_json(record))
+        except RecordError as err:
+            raise LibraryError(str(path), 0, f"skills[{i}]: {err}") from err
+    names = [skill.name for skill in skills]
+    if len(set(names)) != len(names):
+        raise LibraryError(str(path), 0, "field 'skills': expected distinct skill names, found a repeated one")
+    return tuple(sorted(skills, key=lambda skill: skill.name))

@@ -16,8 +16,9 @@ and recovers (:func:`onedemo.app.recovery.run_recovering`): the seeded faults of
 on the cell, every deviation is replanned from the observed scene with the library's skills, and
 ``final.json`` gains ``recoveries`` (one entry per deviation: the step, the fault, the facts, the words, the new
 plan, the time), ``faults`` (what was injected) and, when the run stopped without the goal, ``person`` (what a
-person must do). ``recover`` alone monitors and recovers without injecting anything. Both need the skill
-library (``skills``): a new plan may use skills the first program did not.
+person must do). ``recover`` alone monitors and recovers without injecting anything. Both replan with the skill
+library (``skills``, or the records ``onedemo plan`` copied into ``DIR/skills.json``): a new plan may use skills
+the first program did not.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from onedemo.app.plan import CELL_FILE
+from onedemo.app.plan import CELL_FILE, SKILLS_FILE, read_plan_skills
 from onedemo.app.recovery import Recovery, RecoveryConfig, run_recovering
 from onedemo.codegen.cell import load_cell
 from onedemo.errors import ProgramError
@@ -208,9 +209,12 @@ def _run(
         report = execute(cell, program, steps, prepared.config, predicates=predicates)
         unmet = tuple(_pddl(fact, value) for fact, value in goal if (fact in report.network.facts) != value)
         return SimulationResult(report, goal, unmet, (), None)
+    skills = skills if skills is not None else read_plan_skills(prepared.folder)
     if skills is None:
         raise ProgramError(
-            str(prepared.folder), 0, "expected the skill library (--library LIB) to replan with, found none"
+            str(prepared.folder),
+            0,
+            f"expected the skill library to replan with (--library LIB, or the plan's {SKILLS_FILE}), found none",
         )
     injector = FaultInjector(faults or (), fault_seed, steps, predicates) if faults else None
     recovered = run_recovering(cell, program, steps, skills, goal, prepared.config, recovery, injector, predicates)

@@ -4,7 +4,8 @@ A thin layer over :func:`onedemo.app.simulate.simulate_folder`: prints every ste
 verdict and the files written. ``--closed-loop`` gives each skill its frame objects' poses as measured in the
 cell just before it runs, instead of the poses the program predicted at planning time (a camera in the loop).
 ``--faults slip,nudge,move,topple`` injects seeded faults (``--fault-seed``) and runs monitored, replanning from
-the observed scene after each deviation (at most ``--attempts`` times) with the library of ``--library``;
+the observed scene after each deviation (at most ``--attempts`` times) with the library of ``--library`` (or the
+skills ``onedemo plan`` copied into the folder);
 ``--recover`` does the same without injecting anything. Every recovery is printed in words with its facts.
 Exit 0 when every step passed its checks and the goal holds, 1 when not (the
 failed step and fact are printed), 2 on bad input.
@@ -41,12 +42,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="KINDS",
         help="inject seeded faults, comma-separated among slip, nudge, move, topple, and recover from them "
-        "(needs --library)",
+        "(replans with --library, or the skills the plan folder carries)",
     )
     parser.add_argument("--fault-seed", type=int, default=0, metavar="S", help="seed of the faults (0)")
-    parser.add_argument(
-        "--recover", action="store_true", help="monitor and recover without injecting faults (needs --library)"
-    )
+    parser.add_argument("--recover", action="store_true", help="monitor and recover without injecting faults")
     parser.add_argument("--attempts", type=int, default=3, metavar="N", help="replans at most per run")
     add_output_arguments(parser)
 
@@ -67,8 +66,6 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("--faults", 0, str(err)) from err
     if args.attempts < 0:
         raise InputError("--attempts", 0, f"expected 0 or more replans, found {args.attempts}")
-    if (faults is not None or args.recover) and args.library is None:
-        raise InputError("--library", 0, "expected the skill library to replan with (--faults, --recover), found none")
     skills = load_library(args.library).skills if args.library is not None else None
     config = ExecutorConfig(live_frames=args.closed_loop)
     result = simulate_folder(

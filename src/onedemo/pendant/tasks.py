@@ -71,7 +71,7 @@ def plan_goal(
             lib.skills, init, goal, goal_facts, planner=planner, timeout_s=timeout_s, predicates=lib.predicates
         )
         relations = read_text(lib.predicates_file, LibraryError) if lib.predicates_file else None
-        write_plan_folder(folder, report, init, goal, relations, cell)
+        write_plan_folder(folder, report, init, goal, relations, cell, lib.skills)
     except InputError as err:
         raise PendantError(error_text(err), 422) from err
     return PlannedTask(report, init, goal, goal_facts, folder)
