@@ -27,6 +27,7 @@ COMMANDS: dict[str, str] = {
     "demo": "teaches, learns, plans and executes a tower reversal in the simulated cell",
     "import-bag": "converts a ROS 2 bag (tf, PoseStamped, gripper Bool) into a demonstration log",
     "study": "runs the paper's validation campaign with simulated volunteers, executed and ablated",
+    "learn-traces": "learns one-shot action models from symbolic trajectories (AMLGym format)",
     "teach": "starts the web teach pendant: guide the simulated gripper, see what was understood, plan and run",
 }
 """Subcommand name → one-line help; the module is ``onedemo.cli.<name with _ for ->``."""

@@ -17,10 +17,16 @@ rules the gripper is in no changed triplet and ``is_gripper_empty`` (in Π=) nev
 planner then uses the skill while the gripper holds another cube. With the agent a node of interest,
 ε_NoI(Π=) keeps ``is_gripper_empty(g)``. A skill that grasps or releases has the gripper in Π± already, so
 atomic demonstrations give the same conditions under both methods.
+
+Symbolic trajectories (:mod:`onedemo.traces`) name the objects an action takes: under :data:`LABELLED` every
+labelled object (and every constant of the domain) is a node of interest, as the gripper is under the default
+method. ``board(f0, p2)`` only adds ``boarded(p2)``; with ``f0`` a node of interest, ``lift_at(f0)`` and
+``origin(p2, f0)`` (in Π=) become preconditions, as the planner needs them to be.
 """
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass
 from typing import Literal
 
@@ -58,6 +64,7 @@ class Method:
             part in the frame Fig. 5 picks for it.
         refine: A further demonstration of a known skill (the same effects up to renaming) refines it
             (:mod:`onedemo.skill.refine`) instead of adding a copy.
+        labelled: Every object an action label names is a node of interest (symbolic trajectories).
     """
 
     name: Literal["paper", "default"] = "paper"
@@ -67,6 +74,7 @@ class Method:
     agent: bool = False
     piecewise: bool = False
     refine: bool = False
+    labelled: bool = False
 
     @property
     def label(self) -> str:
@@ -81,6 +89,10 @@ DEFAULT = Method(name="default", agent=True, piecewise=True, refine=True)
 """onedemo's default: the paper's rules, the gripper always a node of interest, non-atomic motion piecewise,
 further demonstrations refining known skills."""
 
+LABELLED = Method(name="default", refine=True, labelled=True)
+"""The default method for symbolic trajectories: the paper's rules, every labelled object a node of interest,
+further transitions of an action refining its schema."""
+
 METHODS = {"default": DEFAULT, "paper": PAPER}
 """The methods a user can choose, by name."""
 
@@ -90,17 +102,23 @@ def nodes_of_interest(pi: PiSets) -> frozenset[str]:
     return frozenset(node for triplet in pi.changed for node in triplet.nodes)
 
 
-def conditions(pi: PiSets, method: Method = PAPER, agent: str | None = None) -> Conditions:
+def conditions(
+    pi: PiSets, method: Method = PAPER, agent: str | None = None, labelled: Collection[str] = ()
+) -> Conditions:
     """The grounded preconditions and effects of a skill from its Π sets.
 
     Args:
         pi: The Π sets.
         method: The paper's rule by default; the default method or an alternative of Table 2.
         agent: The gripper's node, a node of interest whenever ``method.agent``.
+        labelled: The objects an action label names (and the domain's constants), nodes of interest whenever
+            ``method.labelled``.
     """
     noi = nodes_of_interest(pi)
     if method.agent and agent is not None:
         noi = noi | {agent}
+    if method.labelled:
+        noi = noi | frozenset(labelled)
     if method.preconditions == "noi":
         invariant = frozenset(t for t in pi.same if set(t.nodes) <= noi)
     elif method.preconditions == "all":

@@ -5,13 +5,20 @@ expressed by the types and left out of the literals. Parameters are ordered by r
 objects, then spots; within a kind the object the gripper acts on comes first, then by first appearance in
 the sorted changed triplets — and named after their class (``?cube``, or ``?cube1``, ``?cube2`` when a class
 has several). Two parameters of one type that were different objects get ``(not (= ?a ?b))``.
+
+An action label of a symbolic trajectory fixes the parameters instead (:func:`lift_labelled`): one per
+position of the label, in the label's order, each bound to the object at that position (:class:`Binding`).
+A node a label repeats (``load … level0 level1 level0 level1``) is bound to several parameters, so a triplet
+over it has several *readings*, one per choice of parameter; :func:`lift_labelled` keeps them all, and the
+refinement (:func:`onedemo.skill.refine.refine_labelled`) keeps a reading only where the transitions leave no
+doubt. Static facts are no type facts there: every invariant on the nodes of interest stays a precondition.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from itertools import combinations
+from itertools import combinations, product
 
 from onedemo.names import code_identifier
 from onedemo.scene.model import GRIPPER, OBJECT, Node
@@ -70,6 +77,90 @@ def lift(cond: Conditions, nodes: Mapping[str, Node], focus: str | None) -> Lift
     eff += [_literal(t, var_of, True, "pi_minus") for t in cond.delete]
     unequal = tuple((a.var, b.var) for a, b in combinations(params, 2) if a.cls == b.cls and a.node != b.node)
     return Lifted(params, tuple(sorted(pre)), tuple(sorted(eff, key=_effect_order)), unequal, var_of)
+
+
+@dataclass(frozen=True)
+class Binding:
+    """An action label's objects by position: ``variables[i]`` is bound to ``objects[i]``.
+
+    Attributes:
+        variables: The parameter of each position, in the label's order.
+        objects: The object at each position (one object may fill several).
+        constants: The domain's constants: a node that no position names but that is a constant stays itself.
+    """
+
+    variables: tuple[str, ...]
+    objects: tuple[str, ...]
+    constants: frozenset[str] = frozenset()
+
+    def readings(self, triplet: Triplet, negated: bool = False, origin: Origin = "pi_same") -> frozenset[Literal]:
+        """Every lifting of ``triplet``: each node by any parameter bound to it, or kept when it is a constant.
+
+        Returns:
+            The readings; empty when a node is neither labelled nor a constant.
+        """
+        choices = []
+        for node in triplet.nodes:
+            options = [v for v, o in zip(self.variables, self.objects, strict=True) if o == node]
+            if not options and node in self.constants:
+                options = [node]
+            if not options:
+                return frozenset()
+            choices.append(options)
+        return frozenset(Literal(triplet.label, args, negated, origin) for args in product(*choices))
+
+    def ground(self, lit: Literal) -> Triplet:
+        """The triplet a lifted literal stands for under this binding (constants stay themselves)."""
+        of = dict(zip(self.variables, self.objects, strict=True))
+        return Triplet(lit.label, tuple(of.get(a, a) for a in lit.args))
+
+
+@dataclass(frozen=True)
+class LabelledLift:
+    """One transition lifted over its label: every reading of each grounded literal.
+
+    Attributes:
+        binding: The label's binding.
+        preconditions: Every reading of every precondition (Π− and ε_NoI(Π=)), all kept: a conjunction of readings
+            that all held is as safe as the one intended.
+        add: Each triplet of Π+ with its readings.
+        delete: Each triplet of Π− with its readings.
+        unequal: Pairs of parameters that were different objects.
+        unliftable: Triplets of Π± over a node the label does not name (no parameter can stand for it).
+    """
+
+    binding: Binding
+    preconditions: frozenset[Literal]
+    add: tuple[tuple[Triplet, frozenset[Literal]], ...]
+    delete: tuple[tuple[Triplet, frozenset[Literal]], ...]
+    unequal: frozenset[tuple[str, str]]
+    unliftable: tuple[Triplet, ...]
+
+
+def lift_labelled(cond: Conditions, binding: Binding) -> LabelledLift:
+    """Lifts grounded conditions over an action label's parameters (every reading of each literal)."""
+    pre = frozenset(lit for t in cond.pre_from_minus for lit in binding.readings(t, False, "pi_minus"))
+    pre |= frozenset(lit for t in cond.pre_from_same for lit in binding.readings(t, False, "pi_same"))
+    add = tuple((t, binding.readings(t, False, "pi_plus")) for t in sorted(cond.add))
+    delete = tuple((t, binding.readings(t, True, "pi_minus")) for t in sorted(cond.delete))
+    unliftable = tuple(t for t, readings in (*add, *delete) if not readings)
+    pairs = zip(binding.variables, binding.objects, strict=True)
+    unequal = frozenset((a, b) for (a, x), (b, y) in combinations(pairs, 2) if x != y)
+    return LabelledLift(
+        binding,
+        pre,
+        tuple(r for r in add if r[1]),
+        tuple(r for r in delete if r[1]),
+        unequal,
+        unliftable,
+    )
+
+
+def variable_names(classes: list[str]) -> list[str]:
+    """Variables named after classes (``?floor1``, ``?floor2``, ``?passenger``), one per entry, in order."""
+    keys = [str(i) for i in range(len(classes))]
+    out = _variables(keys, {k: Node(k, c) for k, c in zip(keys, classes, strict=True)})
+    return [out[k] for k in keys]
 
 
 def _effect_order(lit: Literal) -> tuple[bool, str, tuple[str, ...]]:

@@ -8,15 +8,36 @@ renaming of parameters that keeps each parameter's type maps the new skill's eff
 its preconditions and inequalities that the new demonstration supports too (under the renaming); the others
 are dropped and reported. The refined skill carries the provenance of both demonstrations, so a skill taught
 N times says so. A demonstration whose effects differ is not this skill: :func:`effect_difference` says how.
+
+Transitions of one action label in a symbolic trajectory are the same skill by construction: the label names
+it and fixes the parameters. :func:`refine_labelled` combines every transition of a label the same way, safely:
+
+- a precondition survives only if every transition supports it (the intersection of their readings);
+- an effect reading survives unless some transition contradicts it (an added literal false after that
+  transition, a deleted one true after it that no add effect put back, since an add wins over a delete when
+  a label repeats an object: ``move(r, a, a)``): a transition that shows an effect no change because it already
+  held (or already was false) is no evidence against it, so the effects are the union of what was seen;
+- a change that some reading explains alone in another transition takes that reading (its other readings
+  are not evidence of further effects);
+- a triplet whose several readings all survive is ambiguous: the parameters it cannot tell apart were one
+  object in that transition, and the schema keeps the effect only where it is unambiguous, with
+  ``(= ?a ?b)``: exactly the transitions it saw (every reading stays written; under the equality they are
+  one literal);
+- an inequality survives only if the two parameters were different objects in every transition.
 """
 
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 
+from onedemo.scene.network import Triplet
+from onedemo.skill.lift import LabelledLift
 from onedemo.skill.model import Literal, Skill
+
+Key = tuple[str, tuple[str, ...], bool]
+"""A literal without its Π origin: label, arguments, negated."""
 
 
 @dataclass(frozen=True)
@@ -93,3 +114,124 @@ def _bijections(new: Skill, known: Skill) -> Iterator[dict[str, str]]:
         for t, order in zip(types, orders, strict=True):
             mapping.update(zip(by_type[t][0], order, strict=True))
         yield mapping
+
+
+@dataclass(frozen=True)
+class LabelledSchema:
+    """An action schema learned from every transition of one label (:func:`refine_labelled`).
+
+    Attributes:
+        variables: The parameters, in the label's order.
+        preconditions: The preconditions every transition supports, sorted.
+        effects: The effects no transition contradicts, sorted (adds first).
+        inequalities: Pairs of one type that were different objects in every transition.
+        equalities: Pairs kept equal because an effect could not tell them apart.
+        dropped: How many readings of the first transition's preconditions later transitions did not support.
+        transitions: How many transitions it was learned from.
+        unexplained: Changes of some transition that no surviving effect accounts for.
+    """
+
+    variables: tuple[str, ...]
+    preconditions: tuple[Literal, ...]
+    effects: tuple[Literal, ...]
+    inequalities: tuple[tuple[str, str], ...]
+    equalities: tuple[tuple[str, str], ...]
+    dropped: int
+    transitions: int
+    unexplained: tuple[Triplet, ...]
+
+
+def refine_labelled(
+    lifts: Sequence[LabelledLift], after: Sequence[frozenset[Triplet]], types: Mapping[str, str]
+) -> LabelledSchema:
+    """Combines every transition of one label into one schema, safely (module docstring).
+
+    Args:
+        lifts: Each transition lifted over the label (:func:`onedemo.skill.lift.lift_labelled`), at least one.
+        after: The state after each transition.
+        types: The type of each parameter (inequalities relate parameters of one type only).
+    """
+    variables = lifts[0].binding.variables
+    literal: dict[Key, Literal] = {}
+    supported: set[Key] | None = None
+    for lift in lifts:
+        keys = {_key(lit) for lit in lift.preconditions}
+        for lit in sorted(lift.preconditions):
+            literal.setdefault(_key(lit), lit)
+        supported = keys if supported is None else supported & keys
+    kept_pre = supported or set()
+    first = {_key(lit) for lit in lifts[0].preconditions}
+
+    adds = [lit for lift in lifts for _, readings in lift.add for lit in sorted(readings)]
+    kept_adds = [
+        lit for lit in adds if all(lift.binding.ground(lit) in state for lift, state in zip(lifts, after, strict=True))
+    ]
+
+    def contradicted(lit: Literal) -> bool:
+        if not lit.negated:
+            return any(lift.binding.ground(lit) not in state for lift, state in zip(lifts, after, strict=True))
+        for lift, state in zip(lifts, after, strict=True):
+            ground = lift.binding.ground(lit)
+            if ground in state and all(lift.binding.ground(a) != ground for a in kept_adds):
+                return True  # true after, and no add effect put it back (an add wins over a delete)
+        return False
+
+    effects: set[Key] = set()
+    for lift in lifts:
+        for _, readings in (*lift.add, *lift.delete):
+            for lit in sorted(readings):
+                literal.setdefault(_key(lit), lit)
+                if not contradicted(lit):
+                    effects.add(_key(lit))
+    changes = [
+        (triplet, sorted(_key(lit) for lit in readings if _key(lit) in effects))
+        for lift in lifts
+        for triplet, readings in (*lift.add, *lift.delete)
+    ]
+    confirmed = {alive[0] for _, alive in changes if len(alive) == 1}
+    effects = confirmed | {k for _, alive in changes if not confirmed.intersection(alive) for k in alive}
+    parent = {v: v for v in variables}
+    unexplained: list[Triplet] = []
+    for triplet, readings_alive in changes:
+        alive = [k for k in readings_alive if k in effects]
+        if not alive:
+            unexplained.append(triplet)
+        for a, b in itertools.pairwise(alive):
+            for x, y in zip(a[1], b[1], strict=True):
+                if x != y and x in parent and y in parent:
+                    _union(parent, variables, x, y)
+    rep = {v: _find(parent, v) for v in variables}
+    equalities = tuple(sorted((rep[v], v) for v in variables if rep[v] != v))
+    unequal = set.intersection(*(set(lift.unequal) for lift in lifts))
+    inequalities = tuple(
+        (a, b)
+        for a, b in sorted(unequal, key=lambda p: (variables.index(p[0]), variables.index(p[1])))
+        if types.get(a) == types.get(b) and rep[a] == a and rep[b] == b
+    )
+    return LabelledSchema(
+        variables=variables,
+        preconditions=tuple(literal[k] for k in sorted(kept_pre)),
+        effects=tuple(literal[k] for k in sorted(effects, key=lambda k: (k[2], k[0], k[1]))),
+        inequalities=inequalities,
+        equalities=equalities,
+        dropped=len(first - kept_pre),
+        transitions=len(lifts),
+        unexplained=tuple(sorted(set(unexplained))),
+    )
+
+
+def _key(lit: Literal) -> Key:
+    return (lit.label, lit.args, lit.negated)
+
+
+def _find(parent: dict[str, str], v: str) -> str:
+    while parent[v] != v:
+        v = parent[v]
+    return v
+
+
+def _union(parent: dict[str, str], order: Sequence[str], a: str, b: str) -> None:
+    ra, rb = _find(parent, a), _find(parent, b)
+    if ra != rb:
+        first, second = sorted((ra, rb), key=order.index)
+        parent[second] = first

@@ -1,0 +1,82 @@
+"""``onedemo learn-traces TRAJ… --problems PROB… --out DOMAIN.pddl``: action models from symbolic trajectories.
+
+Reads AMLGym trajectories and the problems that type their objects (one per trajectory, or one for all), and
+optionally a domain whose types, constants, predicates and action signatures the learned domain then uses
+(``--signature``). Learns one schema per action label (:mod:`onedemo.traces.learn`) and writes the domain
+(deterministic text, written atomically); prints each action with its rules.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from onedemo.cli.output import Output, add_output_arguments, said
+from onedemo.jsonfile import write_atomic
+from onedemo.traces.domain_text import format_learned_domain
+from onedemo.traces.learn import learn_domain, transitions_of
+from onedemo.traces.reader import read_problem, read_signature, read_trajectory
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Declares the arguments of ``learn-traces``."""
+    parser.add_argument("trajectories", nargs="+", type=Path, metavar="TRAJ", help="AMLGym trajectory files")
+    parser.add_argument(
+        "--problems",
+        nargs="+",
+        type=Path,
+        required=True,
+        metavar="PROB",
+        help="PDDL problems typing the objects: one per trajectory in the same order, or one for all",
+    )
+    parser.add_argument("--out", type=Path, required=True, metavar="DOMAIN.pddl", help="the learned domain")
+    parser.add_argument(
+        "--signature", type=Path, metavar="DOMAIN.pddl", help="a domain giving types, predicates and action signatures"
+    )
+    parser.add_argument("--method", choices=("default", "paper"), default="default", help="the learning rules")
+    parser.add_argument(
+        "--no-inequalities", action="store_true", help="leave out (not (= ?a ?b)) preconditions (for scoring)"
+    )
+    add_output_arguments(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Learns the domain and writes it."""
+    output = Output.of(args)
+    signature = read_signature(args.signature) if args.signature else None
+    trajectories = [read_trajectory(p) for p in args.trajectories]
+    problems = [read_problem(p) for p in args.problems]
+    transitions = transitions_of(trajectories, problems, signature)
+    domain = learn_domain(transitions, signature, args.method, inequalities=not args.no_inequalities)
+    text = format_learned_domain(domain)
+    write_atomic(args.out, text)
+    output.document(
+        {
+            "domain": str(args.out),
+            "method": domain.method,
+            "transitions": domain.transitions,
+            "actions": [
+                {
+                    "name": a.name,
+                    "parameters": [list(p) for p in a.parameters],
+                    "transitions": a.schema.transitions,
+                    "rules": list(a.rules),
+                    "notes": list(a.notes),
+                }
+                for a in domain.actions
+            ],
+            "unobserved": list(domain.unobserved),
+        }
+    )
+    output.result(
+        f"{len(domain.actions)} action(s) from {domain.transitions} transition(s) of {domain.trajectories}"
+        f" trajectory(ies), method {domain.method}, written to {said(args.out)}"
+    )
+    for action in domain.actions:
+        params = " ".join(f"?{v} - {t}" for v, t in action.parameters)
+        output.result(f"  {said(action.name)} ({said(params)}): {action.schema.transitions} transition(s)")
+        for note in action.notes:
+            output.result(f"    {said(note)}")
+    if domain.unobserved:
+        output.note(f"not in any transition, so not learned: {said(', '.join(domain.unobserved))}")
+    return 0

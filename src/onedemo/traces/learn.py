@@ -1,0 +1,363 @@
+"""One action schema per label of symbolic trajectories, learned through the demonstration core.
+
+Each transition ``(state, (name obj…), state')`` is treated as a demonstrated segment whose G_k and G_k+λ are
+the two states: Π+, Π− and Π= come from :func:`onedemo.skill.diff.pi_sets`, the nodes of interest and the
+grounded conditions from :func:`onedemo.skill.conditions.conditions`, and the lifting over the label from
+:func:`onedemo.skill.lift.lift_labelled`. Every transition of one label is then combined by
+:func:`onedemo.skill.refine.refine_labelled`. The default method adds, each as a named rule stated in the
+learned domain (:data:`RULES`):
+
+- ``labelled-objects``: every object the label names is a parameter (in the label's order) and a node of
+  interest, and so are the domain's constants;
+- ``repeated-objects``: an object the label repeats gives a triplet several readings; a precondition keeps
+  them all (they all held), an effect keeps only what no transition contradicts, and where doubt remains the
+  schema holds only where the parameters are equal, ``(= ?a ?b)``, exactly the transitions it saw;
+- ``static-facts``: invariants on the nodes of interest, static facts included, are preconditions (only the
+  robot cell's ``is_a_*`` facts are types);
+- ``specific-types``: each parameter has the type the signature declares for it, else the most specific type
+  the problems give to every object it took (the paper types each by its first object's type);
+- ``inequalities``: ``(not (= ?a ?b))`` only for two parameters of one type that were different objects in
+  every transition (``inequalities=False`` leaves them out, for scoring);
+- ``absent-facts``: the states are closed-world; a fact over distinct parameters that was false before and
+  after may be a delete effect this transition could not show, so it is kept as ``(not …)`` until a
+  transition shows it true before: without it a schema could miss a delete effect and the planner would
+  believe a fact that no longer holds (goldminer's ``fire_laser`` destroys the gold at ``?y``, which no
+  trajectory shows; a predicate that never changes in the trajectories may still be deleted);
+- ``refinement``: further transitions of one label refine it; a precondition survives only if every
+  transition supports it;
+- ``unobserved-actions``: an action of the signature that no transition shows is written with every literal
+  over its distinct parameters as a precondition and no effect, as SAM writes it: nothing is known of it, and
+  so it can never mislead a planner.
+
+``--method paper`` applies the paper's rules as written to the first transition of each label: the nodes of
+interest are those of Π+ ∪ Π−, a repeated object is bound to its first position, and inequalities follow
+:func:`onedemo.skill.lift.lift`'s rule.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+from itertools import product
+from typing import Literal as TypingLiteral
+
+from onedemo.errors import InputError
+from onedemo.frozen import FrozenMap
+from onedemo.scene.network import Triplet
+from onedemo.skill.conditions import LABELLED, PAPER, conditions
+from onedemo.skill.diff import pi_sets
+from onedemo.skill.lift import Binding, lift_labelled, variable_names
+from onedemo.skill.model import Literal
+from onedemo.skill.refine import LabelledSchema, refine_labelled
+from onedemo.traces.reader import OBJECT, Label, Problem, Signature, Trajectory
+
+MethodName = TypingLiteral["default", "paper"]
+
+RULES: dict[str, str] = {
+    "labelled-objects": "every labelled object is a parameter, in the label's order, and a node of interest",
+    "repeated-objects": "an object the label repeats is kept only where its reading is unambiguous",
+    "static-facts": "static facts on the nodes of interest are kept as preconditions",
+    "specific-types": "each parameter has the signature's type, else the most specific type the problems give",
+    "inequalities": "(not (= ?a ?b)) only where two parameters of one type were different objects",
+    "absent-facts": "a fact false before and after is kept as (not ...) until a transition shows it true before",
+    "refinement": "a precondition survives only if every transition supports it",
+    "unobserved-actions": "an action of the signature no transition shows requires every literal and does nothing",
+    "paper": "the paper's rules as written, on the first transition of each label",
+}
+"""The named rules, as the learned domain states them."""
+
+_ALONE = "\x00"
+"""Stands for a repeated position under the paper's rules, so that only the first position is bound."""
+
+
+@dataclass(frozen=True)
+class Transition:
+    """One step of a trajectory with the types of its problem's objects."""
+
+    before: frozenset[Triplet]
+    label: Label
+    after: frozenset[Triplet]
+    source: str
+    index: int
+    types: Mapping[str, str]
+
+
+@dataclass(frozen=True)
+class LearnedAction:
+    """A learned schema with its typed parameters and the rules that shaped it."""
+
+    name: str
+    parameters: tuple[tuple[str, str], ...]
+    schema: LabelledSchema
+    rules: tuple[str, ...]
+    notes: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class LearnedDomain:
+    """What ``learn-traces`` writes: the declarations and one action per label."""
+
+    name: str
+    method: str
+    types: Mapping[str, str]
+    constants: Mapping[str, str]
+    predicates: Mapping[str, tuple[str, ...]]
+    actions: tuple[LearnedAction, ...]
+    unobserved: tuple[str, ...]
+    trajectories: int
+    transitions: int
+
+
+def transitions_of(
+    trajectories: Sequence[Trajectory], problems: Sequence[Problem], signature: Signature | None = None
+) -> list[Transition]:
+    """Every transition, with its problem's types; checks the labels against the problem and the signature.
+
+    Args:
+        trajectories: The trajectories.
+        problems: One problem per trajectory, in the same order, or one problem for all.
+        signature: The domain's declarations, when given.
+
+    Raises:
+        InputError: The counts differ, a label names an unknown object, action or arity, or a fact an unknown
+            predicate.
+    """
+    if len(problems) not in (1, len(trajectories)):
+        raise InputError(
+            "--problems", 0, f"expected one problem per trajectory ({len(trajectories)}) or one, found {len(problems)}"
+        )
+    out: list[Transition] = []
+    for i, trajectory in enumerate(trajectories):
+        problem = problems[0] if len(problems) == 1 else problems[i]
+        types = {**(signature.constants if signature else {}), **problem.objects}
+        for k, label in enumerate(trajectory.actions):
+            _check_label(label, trajectory.path, problem, types, signature)
+            out.append(Transition(trajectory.states[k], label, trajectory.states[k + 1], trajectory.path, k, types))
+        if signature is not None:
+            for state, line in zip(trajectory.states, trajectory.state_lines, strict=False):
+                for fact in sorted(state):
+                    if fact.label not in signature.predicates:
+                        raise InputError(
+                            trajectory.path, line, f"expected a predicate of {signature.path}, found {fact}"
+                        )
+    return out
+
+
+def _check_label(
+    label: Label, path: str, problem: Problem, types: Mapping[str, str], signature: Signature | None
+) -> None:
+    for obj in label.args:
+        if obj not in types:
+            hint = "" if signature else " (a constant of the domain? --signature gives the constants)"
+            raise InputError(path, label.line, f"expected objects of {problem.path} in {label}, found {obj!r}{hint}")
+    if signature is None:
+        return
+    if label.name not in signature.actions:
+        known = ", ".join(sorted(signature.actions)) or "none"
+        raise InputError(path, label.line, f"expected an action of {signature.path} ({known}), found {label}")
+    arity = len(signature.actions[label.name])
+    if arity != len(label.args):
+        raise InputError(path, label.line, f"expected {arity} objects for {label.name}, found {label}")
+
+
+def learn_domain(
+    transitions: Sequence[Transition],
+    signature: Signature | None = None,
+    method: MethodName = "default",
+    inequalities: bool = True,
+    absent_facts: bool = True,
+) -> LearnedDomain:
+    """Learns one schema per label (module docstring).
+
+    Args:
+        transitions: The transitions (:func:`transitions_of`).
+        signature: Types, constants, predicates and action signatures, when given.
+        method: ``default`` (the rules above) or ``paper``.
+        inequalities: Whether to keep ``(not (= …))`` preconditions.
+        absent_facts: Whether the default method keeps absent facts as negative preconditions.
+    """
+    hierarchy = _hierarchy(transitions, signature)
+    predicates = _predicates(transitions, signature, hierarchy)
+    constants = frozenset(signature.constants) if signature else frozenset()
+    by_label: dict[str, list[Transition]] = {}
+    for tr in transitions:
+        by_label.setdefault(tr.label.name, []).append(tr)
+    actions = []
+    declared = list(signature.actions) if signature else []
+    for name in sorted(by_label, key=lambda n: (declared.index(n) if n in declared else len(declared), n)):
+        group = by_label[name] if method == "default" else by_label[name][:1]
+        positions = len(group[0].label.args)
+        odd = next((t for t in group if len(t.label.args) != positions), None)
+        if odd is not None:
+            raise InputError(odd.source, odd.label.line, f"expected {positions} objects for {name}, found {odd.label}")
+        pos_types = [_common(sorted({t.types[t.label.args[i]] for t in group}), hierarchy) for i in range(positions)]
+        if signature is not None and name in signature.actions:
+            variables = [v for v, _ in signature.actions[name]]
+            if method == "default":  # the declared types: a narrower one would only refuse what the domain allows
+                pos_types = [t for _, t in signature.actions[name]]
+        else:
+            variables = variable_names(pos_types)
+        variables = [v if v not in constants else f"{v}_" for v in variables]
+        typed = dict(zip(variables, pos_types, strict=True))
+        lifts = []
+        for tr in group:
+            if method == "default":
+                binding = Binding(tuple(variables), tr.label.args, constants)
+                cond = conditions(pi_sets(tr.before, tr.after), LABELLED, labelled=(*tr.label.args, *constants))
+            else:
+                seen: set[str] = set()
+                objects = []
+                for obj in tr.label.args:
+                    objects.append(obj if obj not in seen else _ALONE)
+                    seen.add(obj)
+                binding = Binding(tuple(variables), tuple(objects), constants)
+                cond = conditions(pi_sets(tr.before, tr.after), PAPER)
+            lift = lift_labelled(cond, binding)
+            if method == "default" and absent_facts:
+                absent = _absent(binding, tr, predicates, typed, hierarchy)
+                lift = replace(lift, preconditions=lift.preconditions | absent)
+            lifts.append(lift)
+        schema = refine_labelled(lifts, [t.after for t in group], typed)
+        if not inequalities:
+            schema = replace(schema, inequalities=())
+        if method == "paper":
+            schema = replace(
+                schema, inequalities=_paper_inequalities(group[0], variables, typed) if inequalities else ()
+            )
+        actions.append(_action(name, variables, pos_types, schema, group, method, inequalities, absent_facts))
+    unobserved = tuple(n for n in declared if n not in by_label)
+    for name in unobserved if method == "default" else ():
+        assert signature is not None
+        actions.append(_unobserved(name, signature.actions[name], predicates, hierarchy))
+    actions.sort(key=lambda a: (declared.index(a.name) if a.name in declared else len(declared), a.name))
+    return LearnedDomain(
+        name=signature.name if signature else "learned",
+        method=method,
+        types=FrozenMap(hierarchy),
+        constants=FrozenMap(dict(signature.constants) if signature else {}),
+        predicates=FrozenMap(predicates),
+        actions=tuple(actions),
+        unobserved=unobserved,
+        trajectories=len({t.source for t in transitions}),
+        transitions=len(transitions),
+    )
+
+
+def _action(
+    name: str,
+    variables: list[str],
+    pos_types: list[str],
+    schema: LabelledSchema,
+    group: Sequence[Transition],
+    method: MethodName,
+    inequalities: bool,
+    absent_facts: bool,
+) -> LearnedAction:
+    if method == "paper":
+        rules: tuple[str, ...] = ("paper",)
+    else:
+        rules = ("labelled-objects", "static-facts", "specific-types")
+        if any(len(set(t.label.args)) < len(t.label.args) for t in group):
+            rules += ("repeated-objects",)
+        if inequalities:
+            rules += ("inequalities",)
+        if absent_facts:
+            rules += ("absent-facts",)
+        rules += ("refinement",)
+    notes = []
+    for a, b in schema.equalities:
+        notes.append(f"?{a} and ?{b} were one object wherever an effect needed them: kept only where equal")
+    if schema.dropped:
+        notes.append(f"{schema.dropped} precondition(s) of the first transition dropped: not every transition had them")
+    for t in schema.unexplained:
+        notes.append(f"the change {t} names an object the label does not: not learned")
+    return LearnedAction(name, tuple(zip(variables, pos_types, strict=True)), schema, rules, tuple(notes))
+
+
+def _unobserved(
+    name: str,
+    parameters: tuple[tuple[str, str], ...],
+    predicates: Mapping[str, tuple[str, ...]],
+    hierarchy: Mapping[str, str],
+) -> LearnedAction:
+    """An action of the signature no transition shows: every literal over distinct parameters, no effect."""
+    variables = [v for v, _ in parameters]
+    typed = dict(parameters)
+    pre = []
+    for label, arg_types in sorted(predicates.items()):
+        choices = [[v for v in variables if arg in _ancestors(typed[v], hierarchy)] for arg in arg_types]
+        for args in product(*choices):
+            if len(set(args)) == len(args):
+                pre.append(Literal(label, tuple(args), False, "pi_same"))
+    schema = LabelledSchema(tuple(variables), tuple(sorted(pre)), (), (), (), 0, 0, ())
+    note = "no transition shows it: every literal over its parameters is a precondition, and it has no effect"
+    return LearnedAction(name, parameters, schema, ("unobserved-actions",), (note,))
+
+
+def _paper_inequalities(tr: Transition, variables: list[str], typed: Mapping[str, str]) -> tuple[tuple[str, str], ...]:
+    """The paper's lifting: two parameters of one type that were different objects (first transition)."""
+    pairs = list(zip(variables, tr.label.args, strict=True))
+    return tuple((a, b) for i, (a, x) in enumerate(pairs) for b, y in pairs[i + 1 :] if typed[a] == typed[b] and x != y)
+
+
+def _absent(
+    binding: Binding,
+    tr: Transition,
+    predicates: Mapping[str, tuple[str, ...]],
+    typed: Mapping[str, str],
+    hierarchy: Mapping[str, str],
+) -> frozenset[Literal]:
+    """Facts over distinct parameters (of fitting types) false before and after the transition, negated."""
+    out = set()
+    for label, arg_types in sorted(predicates.items()):
+        choices = [[v for v in binding.variables if arg in _ancestors(typed[v], hierarchy)] for arg in arg_types]
+        for args in product(*choices):
+            if len(set(args)) < len(args):
+                continue
+            lit = Literal(label, tuple(args), True, "pi_same")
+            ground = binding.ground(lit)
+            if ground not in tr.before and ground not in tr.after:
+                out.add(lit)
+    return frozenset(out)
+
+
+def _hierarchy(transitions: Sequence[Transition], signature: Signature | None) -> dict[str, str]:
+    if signature is not None:
+        return dict(signature.types)
+    return {t: OBJECT for tr in transitions for t in tr.types.values() if t != OBJECT}
+
+
+def _ancestors(pddl_type: str, hierarchy: Mapping[str, str]) -> list[str]:
+    out = [pddl_type]
+    while out[-1] != OBJECT and out[-1] in hierarchy and hierarchy[out[-1]] not in out:
+        out.append(hierarchy[out[-1]])
+    if out[-1] != OBJECT:
+        out.append(OBJECT)
+    return out
+
+
+def _common(types: Sequence[str], hierarchy: Mapping[str, str]) -> str:
+    """The most specific type above every type of ``types``."""
+    shared = _ancestors(types[0], hierarchy)
+    for t in types[1:]:
+        above = set(_ancestors(t, hierarchy))
+        shared = [a for a in shared if a in above]
+    return shared[0] if shared else OBJECT
+
+
+def _predicates(
+    transitions: Sequence[Transition], signature: Signature | None, hierarchy: Mapping[str, str]
+) -> dict[str, tuple[str, ...]]:
+    if signature is not None:
+        return {name: tuple(t for _, t in args) for name, args in signature.predicates.items()}
+    seen: dict[str, list[set[str]]] = {}
+    for tr in transitions:
+        for fact in (*tr.before, *tr.after):
+            slots = seen.setdefault(fact.label, [set() for _ in fact.nodes])
+            if len(slots) != len(fact.nodes):
+                raise InputError(
+                    tr.source, tr.label.line, f"expected {len(slots)} objects in {fact.label}, found {fact}"
+                )
+            for slot, node in zip(slots, fact.nodes, strict=True):
+                slot.add(tr.types.get(node, OBJECT))
+    return {name: tuple(_common(sorted(s), hierarchy) for s in slots) for name, slots in sorted(seen.items())}
