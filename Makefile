@@ -3,6 +3,7 @@ PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+BENCH_STAMP := $(VENV)/.bench-installed
 
 .PHONY: demo teach test browser lint typecheck bench golden clean
 
@@ -12,6 +13,12 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet --upgrade pip==25.2 setuptools==80.9.0
 	$(BIN)/pip install --quiet -e '.[dev]'
 	@touch $(STAMP)
+
+# AMLGym and SAM (the `bench` extra) with --no-deps: their own requirements would pull in torch (docs/benchmarks.md)
+$(BENCH_STAMP): $(STAMP)
+	$(BIN)/python -c "import tomllib; print(*tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['bench'], sep='\n')" > $(VENV)/bench-requirements.txt
+	$(BIN)/pip install --quiet --no-deps -r $(VENV)/bench-requirements.txt || echo "note: the bench extra could not be installed: its harness test will be skipped"
+	@touch $(BENCH_STAMP)
 
 demo: $(STAMP)
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/onedemo demo --out demo-out
@@ -26,7 +33,7 @@ browser:
 	    apt-get update && apt-get install -y chromium || echo "note: chromium could not be installed: the browser test will be skipped"; \
 	  else echo "note: chromium is missing and installing it needs root (apt-get install -y chromium): the browser test will be skipped"; fi; }
 
-test: $(STAMP) browser
+test: $(STAMP) $(BENCH_STAMP) browser
 	$(BIN)/ruff check src tests bench
 	$(BIN)/ruff format --check src tests bench
 	$(BIN)/mypy
@@ -41,7 +48,7 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
-bench: $(STAMP)
+bench: $(STAMP) $(BENCH_STAMP)
 	for b in bench/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
 
 golden: $(STAMP)
