@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
 
+from onedemo.app.learn import learn_into_library, save_skills
 from onedemo.cli import main
 from onedemo.demo.log import write_log
 from onedemo.demo.synthetic import KinematicTeacher
@@ -13,6 +15,7 @@ from onedemo.demo.teacher import teach_paper_skills
 from onedemo.geometry import Pose
 from onedemo.library import load_library
 from onedemo.scene.cells import paper_cell
+from onedemo.skill.edits import strike
 
 CENTRED = """relations:
   - name: is_centred_on
@@ -115,3 +118,30 @@ def test_a_demo_without_the_camera_removes_the_files_of_a_camera_run(tmp_path: P
     assert len(taught.skills) == 4
     assert not any((tmp_path / name).exists() for name in CAMERA_FILES)
     assert (tmp_path / "notes.txt").exists()
+
+
+def test_a_struck_precondition_stays_struck_when_learned_again_or_refined(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    lib = tmp_path / "lib"
+    first = _pick_red(tmp_path / "first.jsonl")
+    (pick,) = learn_into_library([first], lib).library.skills
+    gone = pick.preconditions[0]
+    save_skills(lib, [strike(pick, gone, "onedemo teach", "2026-12-15T03:30:00Z")])
+    again = learn_into_library([first], lib)
+    assert [item.outcome for item in again.learned] == ["replaced"]
+    (relearned,) = again.library.skills
+    assert gone not in relearned.preconditions and relearned.preconditions == pick.preconditions[1:]
+    assert [e.literal for e in relearned.edits] == [gone]
+    refined = learn_into_library([_pick_red(tmp_path / "second.jsonl", offset_m=0.03)], lib, refine_target=pick.name)
+    assert [item.outcome for item in refined.learned] == ["refined"]
+    (skill,) = refined.library.skills
+    assert len(skill.provenance) == 2 and gone not in skill.preconditions and skill.edits == relearned.edits
+    assert json.loads((lib / "skills" / f"{pick.name}.json").read_text())["edits"][0]["literal"]["pddl"] == gone.pddl()
+    capsys.readouterr()
+    assert main(["show", str(lib)]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    struck = (
+        "struck by the teacher on 2026-12-15: nothing is on top of ?cube, (is_clear_from_top ?cube); no longer needed"
+    )
+    assert struck in out and "needs ?gripper holds nothing; ?cube stands on ?spot" in out

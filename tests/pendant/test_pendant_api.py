@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 from fastapi.testclient import TestClient
@@ -112,13 +113,47 @@ def test_renaming_deleting_and_striking_are_saved_with_provenance(api: Api, libr
     take = next(c for c in lib["skills"] if c["name"] == "take")
     assert "(is_clear_from_top ?cube)" not in take["preconditions"]
     assert take["struck"] == ["(is_clear_from_top ?cube)"]
-    assert "(is_clear_from_top ?cube)" not in load_library(library).skill("take").preconditions[0].pddl()
-    edits = json.loads((library / "pendant-edits.json").read_text())["edits"]
-    assert [e["edit"] for e in edits] == ["rename", "strike"]
-    assert edits[1]["demonstrations"][0]["log"].endswith("teach-003.jsonl") and edits[1]["by"] == "onedemo teach"
+    record = json.loads((library / "skills" / "take.json").read_text())
+    assert "(is_clear_from_top ?cube)" not in [lit["pddl"] for lit in record["preconditions"]]
+    assert [e["kind"] for e in record["edits"]] == ["rename", "strike"]
+    rename, strike = record["edits"]
+    assert rename["previous_name"] == "pick_cube_from_spot" and strike["literal"]["pddl"] == "(is_clear_from_top ?cube)"
+    assert strike["tool"] == "onedemo teach" and strike["time"].endswith("Z")
+    assert record["provenance"][0]["log"].endswith("teach-003.jsonl")
+    assert not (library / "pendant-edits.json").exists()
     lib = api.post("/api/skill/delete", {"skill": "take"})
     assert sorted(c["name"] for c in lib["skills"]) == sorted(set(FOUR) - {"pick_cube_from_spot"})
     assert "take" not in (library / "domain.pddl").read_text()
+    assert not (library / "skills" / "take.json").exists()
+
+
+def test_a_struck_precondition_stays_struck_when_refined_or_learned_again(api: Api, library: Path) -> None:
+    teach_four(api.post)
+    struck = "(is_gripper_empty ?gripper)"
+    lib = api.post("/api/skill/strike", {"skill": "unstack_cube_from_cube", "precondition": struck})
+    action = (library / "domain.pddl").read_text().split("(:action unstack_cube_from_cube")[1]
+    assert struck not in action.split(":effect")[0] and struck in action.split(":effect")[1]  # planner: not needed
+    place = next(c for c in lib["skills"] if c["name"] == "place_cube_on_spot")
+    api.post("/api/skill/strike", {"skill": "place_cube_on_spot", "precondition": place["preconditions"][0]})
+    # a further demonstration of the skill: red (on green since the fourth) unstacked again refines it
+    (card,) = demonstrate(api.post, "grasp", "red")["skills"]
+    assert card["name"] == "unstack_cube_from_cube" and card["outcome"] == "refined" and card["demonstrations"] == 2
+    assert struck not in card["preconditions"] and card["struck"] == [struck]
+    refined = load_library(library).skill("unstack_cube_from_cube")
+    assert struck not in [lit.pddl() for lit in refined.preconditions] and len(refined.edits) == 1
+    # the same demonstrations learned again with onedemo learn (into a copy: the pendant owns the library)
+    copy = library.parent / "copy"
+    shutil.copytree(library, copy)
+    again = learn_into_library(sorted((copy / "logs").glob("*.jsonl")), copy)
+    assert {item.outcome for item in again.learned} == {"replaced", "known"}
+    relearned = again.library.skill("unstack_cube_from_cube")
+    assert struck not in [lit.pddl() for lit in relearned.preconditions] and relearned.edits == refined.edits
+    assert "(is_stacked_on ?cube1 ?cube2)" in [lit.pddl() for lit in relearned.preconditions]
+    # a skill of one demonstration is extracted afresh from its segment, and its strike applied again
+    replaced = next(item for item in again.learned if item.skill.name == "place_cube_on_spot")
+    assert replaced.outcome == "replaced" and [e.kind for e in replaced.skill.edits] == ["strike"]
+    assert place["preconditions"][0] not in [lit.pddl() for lit in replaced.skill.preconditions]
+    assert place["preconditions"][1:] == [lit.pddl() for lit in replaced.skill.preconditions]
 
 
 def test_every_api_call_needs_the_token(app_client: TestClient) -> None:

@@ -5,9 +5,11 @@ segment (cut at the gripper events too with ``split``) becomes a skill through :
 in log order, named by the user's next ``--name`` or by what it does, never clashing with a skill already in the
 library. :func:`learn_into` is the one learning loop of onedemo (the command line, the demo, the study and the
 tests all reach it): learning the same segment of the same log again replaces its skill, and with the default
-method a further demonstration of a known skill refines it instead of adding a copy. :func:`save_skills` renders
-the library's files (the domain with :func:`onedemo.planning.pddl.format_domain`, one DRL function per skill with
-:func:`onedemo.codegen.drl.drl_skill_file`) and writes them with :func:`onedemo.library.save_library`.
+method a further demonstration of a known skill refines it instead of adding a copy; either way the teacher's
+edits of the known skill are carried over (:func:`onedemo.skill.edits.apply_edits`), so a precondition struck
+out stays struck. :func:`save_skills` renders the library's files (the domain with
+:func:`onedemo.planning.pddl.format_domain`, one DRL function per skill with :func:`onedemo.codegen.drl.drl_skill_file`)
+and writes them with :func:`onedemo.library.save_library`.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from onedemo.planning.pddl import format_domain
 from onedemo.scene.predicate_file import PredicateFileError, load_predicates
 from onedemo.scene.predicates import PredicateSet, default_predicates
 from onedemo.skill.conditions import DEFAULT, Method
+from onedemo.skill.edits import apply_edits
 from onedemo.skill.extract import extract
 from onedemo.skill.model import Literal, Skill
 from onedemo.skill.refine import effect_difference, effect_renaming, refine
@@ -91,10 +94,11 @@ def learn_into(
     """Learns segments into a set of known skills: the one learning loop of onedemo.
 
     Each segment becomes a skill (:func:`onedemo.skill.extract.extract`) named by ``names`` in order or by what it
-    does. A segment already learned (same log SHA-256, same start and stop) replaces its skill, keeping the name.
-    With a refining method, a segment without a given name whose effects equal a known skill's up to renaming
-    refines that skill (:func:`onedemo.skill.refine.refine`); ``refine_target`` names the skill every segment must
-    refine, and one whose effects differ is learned as its own skill with the reason.
+    does. A segment already learned (same log SHA-256, same start and stop) replaces its skill, keeping the name
+    and the teacher's edits (struck preconditions stay struck). With a refining method, a segment without a given
+    name whose effects equal a known skill's up to renaming refines that skill (:func:`onedemo.skill.refine.refine`,
+    which keeps the edits too); ``refine_target`` names the skill every segment must refine, and one whose effects
+    differ is learned as its own skill with the reason.
 
     Raises:
         LibraryError: ``refine_target`` is not a known skill.
@@ -112,6 +116,7 @@ def learn_into(
         taken = {*reserved, *(n for n in skills if same is None or n != same.name)}
         skill = extract(segment, taken=taken, name=name or (same.name if same else None), method=method)
         if same is not None:
+            skill = apply_edits(skill, same.edits)
             del skills[same.name]
             skills[skill.name] = skill
             learned.append(Learned(skill, "replaced"))

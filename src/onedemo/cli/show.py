@@ -2,7 +2,9 @@
 
 The skills are shown as the planner sees them (:func:`onedemo.planning.assembly.assemble`): skills equal up
 to parameter renaming appear once, listing every demonstration they came from and the names merged into
-them; a skill that needs more than another for the same effects says which one subsumes it.
+them; a skill that needs more than another for the same effects says which one subsumes it. The teacher's edits
+of a skill (a precondition struck out, a rename) follow its conditions in words, with their date
+(:func:`onedemo.skill.explain.describe`).
 """
 
 from __future__ import annotations

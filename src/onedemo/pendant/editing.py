@@ -2,16 +2,17 @@
 
 Each edit is one read-modify-write of the library under its exclusive lock (:func:`onedemo.library.locked`):
 the library is loaded, changed, and saved whole and atomically with :func:`onedemo.app.learn.save_skills` (the
-records, the domain and the DRL functions re-rendered, the library's predicates kept), and then the edit is
-appended to the pendant's edit history (:class:`onedemo.pendant.cards.EditLog`) with the demonstrations of the
-skill it touched. A refused edit (an unknown skill, a name taken, a precondition the skill does not have) raises
-before anything is written.
+records, the domain and the DRL functions re-rendered, the library's predicates kept). A strike and a rename are
+kept in the skill's own record as user edits (:mod:`onedemo.skill.edits`) stamped with the time and
+``onedemo teach``; the record's provenance names the demonstrations the skill came from. A struck precondition
+leaves the skill's preconditions (the planner no longer asks for it), and learning the skill again or refining
+it keeps it struck. Deleting removes the skill and its record. A refused edit (an unknown skill, a name taken, a
+precondition the skill does not have) raises before anything is written.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -21,15 +22,15 @@ from onedemo.errors import LibraryError
 from onedemo.jsonfile import read_text
 from onedemo.library import DOMAIN_FILE, Library, load_library, locked
 from onedemo.names import user_skill_name
-from onedemo.pendant.cards import EditLog, provenance_json, skill_card
+from onedemo.pendant.cards import skill_card
 from onedemo.pendant.refused import PendantError
-from onedemo.skill.explain import literal_words
+from onedemo.skill import edits
 from onedemo.skill.model import Skill
 
 LOGS_DIR = "logs"
 """Where the pendant saves each demonstration's log, inside the library."""
 
-Change = Callable[[Library], tuple[list[Skill], dict[str, Any]]]
+Change = Callable[[Library], list[Skill]]
 
 
 class LibraryEditor:
@@ -45,12 +46,10 @@ class LibraryEditor:
         self.library = library
         self.words = words
         self.cell = cell
-        self.edits = EditLog(library)
 
     def cards(self, skills: list[Skill]) -> list[dict[str, Any]]:
         """The cards of some skills, with their strikes."""
-        struck = self.edits.struck()
-        return [skill_card(s, self.words, struck.get(s.name)) for s in skills]
+        return [skill_card(s, self.words) for s in skills]
 
     def library_doc(self) -> dict[str, Any]:
         """``GET /api/library``: every skill as a card, the domain's text, the demonstration logs."""
@@ -69,22 +68,20 @@ class LibraryEditor:
         except ValueError as err:
             raise PendantError(f"rename: {err}", 422) from err
 
-        def change(lib: Library) -> tuple[list[Skill], dict[str, Any]]:
+        def change(lib: Library) -> list[Skill]:
             skill = _skill(lib, name)
             if wanted != name and wanted in lib.names:
                 raise PendantError(f"rename: expected a name no other skill has, found {wanted!r} taken", 409)
-            kept = [s for s in lib.skills if s.name != name] + [replace(skill, name=wanted)]
-            return kept, {"edit": "rename", "skill": name, "to": wanted, "demonstrations": provenance_json(skill)}
+            return [s for s in lib.skills if s.name != name] + [edits.rename(skill, wanted, edits.TEACH_TOOL)]
 
         return self._edit(change)
 
     def delete(self, name: str) -> dict[str, Any]:
         """Deletes a skill; the library as saved."""
 
-        def change(lib: Library) -> tuple[list[Skill], dict[str, Any]]:
-            skill = _skill(lib, name)
-            kept = [s for s in lib.skills if s.name != name]
-            return kept, {"edit": "delete", "skill": name, "demonstrations": provenance_json(skill)}
+        def change(lib: Library) -> list[Skill]:
+            _skill(lib, name)
+            return [s for s in lib.skills if s.name != name]
 
         return self._edit(change)
 
@@ -92,33 +89,22 @@ class LibraryEditor:
         """Strikes a precondition out of a skill, recorded as a user edit with provenance; the library as saved."""
         wanted = " ".join(precondition.split())
 
-        def change(lib: Library) -> tuple[list[Skill], dict[str, Any]]:
+        def change(lib: Library) -> list[Skill]:
             skill = _skill(lib, name)
             found = [lit for lit in skill.preconditions if lit.pddl() == wanted]
             if not found:
                 options = ", ".join(lit.pddl() for lit in skill.preconditions) or "none"
                 raise PendantError(f"strike: expected a precondition of {name!r} ({options}), found {wanted!r}", 422)
-            kept = [s for s in lib.skills if s.name != name]
-            kept.append(replace(skill, preconditions=tuple(lit for lit in skill.preconditions if lit != found[0])))
-            entry = {
-                "edit": "strike",
-                "skill": name,
-                "precondition": wanted,
-                "words": literal_words(found[0], self.words, {p.var: p.node for p in skill.parameters}),
-                "origin": found[0].origin,
-                "demonstrations": provenance_json(skill),
-            }
-            return kept, entry
+            return [s for s in lib.skills if s.name != name] + [edits.strike(skill, found[0], edits.TEACH_TOOL)]
 
         return self._edit(change)
 
     def _edit(self, change: Change) -> dict[str, Any]:
         with locked(self.library):
             current = load_library(self.library, must_exist=False)
-            skills, entry = change(current)
+            skills = change(current)
             relations = read_text(current.predicates_file, LibraryError) if current.predicates_file else None
             save_skills(self.library, skills, current.predicates, relations, self.cell)
-            self.edits.add(entry)
         return self.library_doc()
 
 

@@ -5,7 +5,9 @@ parameters as ``?var`` and, when asked, the demonstrated node in brackets. A neg
 makes false, reads as the opposite sentence: ``something is on top of ?cube`` for ``is_clear_from_top``,
 ``?gripper no longer holds ?cube`` for ``is_holding`` (:data:`OPPOSITES`; a user relation without one reads
 "it is no longer true that …"). Preconditions read "needs …", and what the skill makes true and false reads
-"afterwards …".
+"afterwards …". The teacher's edits follow, one line each: ``struck by the teacher on 2026-12-15: nothing
+is on top of ?cube, (is_clear_from_top ?cube); no longer needed``, ``renamed by the teacher on 2026-12-15 from
+pick_cube_from_spot``.
 """
 
 from __future__ import annotations
@@ -58,4 +60,17 @@ def describe(skill: Skill, words: Mapping[str, str] | None = None) -> list[str]:
         f"takes {params}" if params else "takes nothing",
         "needs " + ("; ".join(pre) if pre else "nothing"),
         "afterwards " + ("; ".join(after) if after else "nothing changes"),
+        *edit_lines(skill, words),
     ]
+
+
+def edit_lines(skill: Skill, words: Mapping[str, str]) -> list[str]:
+    """The teacher's edits of a skill in words, oldest first, each with its date and the PDDL of a struck literal."""
+    lines: list[str] = []
+    for edit in skill.edits:
+        on = f"by the teacher on {edit.time[:10]}"
+        if edit.literal is not None:
+            lines.append(f"struck {on}: {literal_words(edit.literal, words)}, {edit.literal.pddl()}; no longer needed")
+        elif edit.previous_name is not None:
+            lines.append(f"renamed {on} from {edit.previous_name}")
+    return lines

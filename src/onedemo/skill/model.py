@@ -3,10 +3,11 @@
 A :class:`Skill` holds typed parameters (each remembering the demonstrated node it was lifted from),
 preconditions and effects as :class:`Literal` s over the parameters (each remembering whether it came from
 Π+, Π− or Π=), inequalities between parameters of one type, the reference frame chosen by the decision tree
-of Fig. 5, the waypoints in that frame, where each moved object ends up relative to the frame, and the
-provenance of the demonstration. The values are frozen dataclasses; their on-disk form, written by
-:meth:`Skill.to_json` and read back and validated by :func:`onedemo.skill.record.skill_from_json`, lives in
-:mod:`onedemo.skill.record`.
+of Fig. 5, the waypoints in that frame, where each moved object ends up relative to the frame, the
+provenance of the demonstration, and the teacher's edits of it (:class:`UserEdit`: a precondition struck out,
+a rename), which learning keeps (:func:`onedemo.skill.edits.apply_edits`). The values are frozen dataclasses;
+their on-disk form, written by :meth:`Skill.to_json` and read back and validated by
+:func:`onedemo.skill.record.skill_from_json`, lives in :mod:`onedemo.skill.record`.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ BRANCHES: tuple[Branch, ...] = ("released", "grasped", "held_near", "world", "ne
 INSTANTS = ("k", "k+lambda", "world")
 CAUSES = ("button", "gripper")
 METHODS = ("default", "paper")
+EDIT_KINDS = ("strike", "rename")
 
 
 @dataclass(frozen=True, order=True)
@@ -115,6 +117,25 @@ class Provenance:
 
 
 @dataclass(frozen=True)
+class UserEdit:
+    """A change the teacher made to a learned skill, with when and with which tool.
+
+    Attributes:
+        kind: ``strike`` (a precondition struck out: the skill no longer asks for it) or ``rename``.
+        time: When, ISO-8601 in UTC (``2026-12-15T03:30:00Z``).
+        tool: The tool the edit was made with, e.g. ``onedemo teach``.
+        literal: With ``strike``: the precondition struck out, over the skill's parameters.
+        previous_name: With ``rename``: the skill's name before.
+    """
+
+    kind: str
+    time: str
+    tool: str
+    literal: Literal | None = None
+    previous_name: str | None = None
+
+
+@dataclass(frozen=True)
 class Skill:
     """A learned skill: a PDDL action plus its motion, with provenance."""
 
@@ -132,6 +153,7 @@ class Skill:
     parts: tuple[FrameChoice, ...] = field(default=())
     method: str = "paper"
     warnings: tuple[str, ...] = field(default=())
+    edits: tuple[UserEdit, ...] = field(default=())
 
     def parameter(self, var: str) -> Parameter:
         """The parameter with variable ``var``."""

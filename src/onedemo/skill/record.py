@@ -2,13 +2,15 @@
 
 :func:`skill_to_json` writes a :class:`onedemo.skill.model.Skill` as a JSON object with ``format`` and
 ``version`` fields, lists kept in the model's order (sorted where order carries no meaning), and the ``part`` of
-each waypoint and the ``parts`` list only for a skill stored piecewise. :func:`skill_from_json` is its inverse
+each waypoint and the ``parts`` list only for a skill stored piecewise, and the ``edits`` list only for a skill
+the teacher edited. :func:`skill_from_json` is its inverse
 and the boundary check: it reads the record top-down, each object through a small field reader that knows its
 path in the record, and checks every field with the validators of :mod:`onedemo.skill.record_checks`, raising
 :class:`RecordError` naming the first bad field. Beyond each field on its own it checks what holds between
 fields: the parameters are declared once, and every variable a literal, an inequality, a frame or a moved object
 uses is one of them; a literal's ``pddl`` text is what its label and arguments make; a frame has a node exactly
-when it has a variable; every waypoint's part exists; and the provenance names its log by a SHA-256.
+when it has a variable; every waypoint's part exists; the provenance names its log by a SHA-256; a strike edit
+holds a literal over the parameters that is no longer among the preconditions, and a rename edit the name before.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from onedemo.names import CODE_RESERVED
 from onedemo.skill.model import (
     BRANCHES,
     CAUSES,
+    EDIT_KINDS,
     INSTANTS,
     METHODS,
     ORIGINS,
@@ -31,6 +34,7 @@ from onedemo.skill.model import (
     Parameter,
     Provenance,
     Skill,
+    UserEdit,
 )
 from onedemo.skill.record_checks import (
     CODE_AVOIDED,
@@ -47,6 +51,7 @@ from onedemo.skill.record_checks import (
     check_object,
     check_record_pose,
     check_text,
+    check_utc_time,
     check_var,
     describe,
 )
@@ -86,6 +91,17 @@ def skill_to_json(skill: Skill) -> dict[str, Any]:
         "moved": [{"var": m.var, "object2frame": m.object2frame.to_list()} for m in skill.moved],
         "classes": list(skill.classes),
         "provenance": [_provenance_json(p) for p in skill.provenance],
+        **({"edits": [_edit_json(e) for e in skill.edits]} if skill.edits else {}),
+    }
+
+
+def _edit_json(edit: UserEdit) -> dict[str, Any]:
+    return {
+        "kind": edit.kind,
+        "time": edit.time,
+        "tool": edit.tool,
+        **({"literal": _literal_json(edit.literal)} if edit.literal is not None else {}),
+        **({"previous_name": edit.previous_name} if edit.previous_name is not None else {}),
     }
 
 
@@ -162,10 +178,11 @@ def skill_from_json(value: object) -> Skill:
     declared = [p.var for p in parameters]
     frame = _frame(*record("frame"), declared)
     parts = tuple(_frame(item, field, declared) for item, field in record.each("parts", required=False))
+    preconditions = tuple(_literal(item, field, declared) for item, field in record.each("preconditions"))
     return Skill(
         name=check_code_name(*record("name"), reserved=CODE_AVOIDED | CODE_RESERVED),
         parameters=parameters,
-        preconditions=tuple(_literal(item, field, declared) for item, field in record.each("preconditions")),
+        preconditions=preconditions,
         effects=tuple(_literal(item, field, declared) for item, field in record.each("effects")),
         inequalities=tuple(_inequality(item, field, declared) for item, field in record.each("inequalities")),
         frame=frame,
@@ -177,6 +194,9 @@ def skill_from_json(value: object) -> Skill:
         parts=parts,
         method=check_choice(*record("method", "paper"), METHODS),
         warnings=tuple(check_text(item, field) for item, field in record.each("warnings", required=False)),
+        edits=tuple(
+            _edit(item, field, declared, preconditions) for item, field in record.each("edits", required=False)
+        ),
     )
 
 
@@ -205,6 +225,21 @@ def _literal(value: object, where: str, declared: Sequence[str]) -> Literal:
     if pddl != literal.pddl():
         raise RecordError(field, f"expected {literal.pddl()!r}, found {describe(pddl)}")
     return literal
+
+
+def _edit(value: object, where: str, declared: Sequence[str], preconditions: Sequence[Literal]) -> UserEdit:
+    fields = _Object(value, where)
+    kind = check_choice(*fields("kind"), EDIT_KINDS)
+    time, tool = check_utc_time(*fields("time")), check_text(*fields("tool"))
+    if kind == "rename":
+        return UserEdit(kind, time, tool, previous_name=check_code_name(*fields("previous_name")))
+    value, field = fields("literal")
+    literal = _literal(value, field, declared)
+    if any(
+        (lit.label, lit.args, lit.negated) == (literal.label, literal.args, literal.negated) for lit in preconditions
+    ):
+        raise RecordError(field, f"expected a precondition struck out, found {literal.pddl()!r} still among them")
+    return UserEdit(kind, time, tool, literal=literal)
 
 
 def _inequality(value: object, field: str, declared: Sequence[str]) -> tuple[str, str]:

@@ -8,10 +8,10 @@ was expected and what was found (:func:`describe` shows the value as it reads in
 Enums are members of their enum; the skill name and the parameter variables are identifiers as
 :func:`onedemo.names.code_identifier` makes them, and literal labels predicate names, so neither can carry code;
 variables are declared parameters; numbers are finite (no NaN, no integer beyond a float); booleans are JSON
-booleans; poses are 7 finite numbers with a unit quaternion (:func:`onedemo.geometry.check_pose`); and the free
-text that generated code may quote (reasons, facts, warnings) holds no control or line-separator character, so a
-``#`` comment stays one line. User names of nodes and classes may hold anything: they are encoded wherever they
-reach PDDL or code.
+booleans; poses are 7 finite numbers with a unit quaternion (:func:`onedemo.geometry.check_pose`); an edit's
+time is ISO-8601 in UTC (:func:`check_utc_time`); and the free text that generated code may quote (reasons,
+facts, warnings) holds no control or line-separator character, so a ``#`` comment stays one line. User names of
+nodes and classes may hold anything: they are encoded wherever they reach PDDL or code.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ import re
 import sys
 import unicodedata
 from collections.abc import Sequence
+from datetime import datetime
 from typing import Any, TypeVar
 
 from onedemo.geometry import Pose, check_pose
@@ -33,6 +34,7 @@ CODE_AVOIDED = frozenset({"posx", "movel", "wait", "user", "ref"})
 _PDDL_CONNECTIVES = frozenset({"and", "or", "not", "imply", "exists", "forall", "when", "either"})
 _UNSAFE_CATEGORIES = frozenset({"Cc", "Cf", "Cs", "Zl", "Zp"})
 """Control, format, surrogate and line or paragraph separator characters: they can end a comment's line."""
+_UTC_TIME = re.compile(r"\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}(\.\d{1,6})?(Z|\+00:00)")
 _LARGEST_FLOAT = sys.float_info.max
 MISSING = object()
 """Marks a field absent from its object."""
@@ -134,6 +136,18 @@ def check_bool(value: object, field: str) -> bool:
     if not isinstance(value, bool):
         raise RecordError(field, f"expected true or false, found {describe(value)}")
     return value
+
+
+def check_utc_time(value: object, field: str) -> str:
+    """A date and time in ISO-8601 in UTC, to the second or finer: ``2026-12-15T03:30:00Z`` (or ``+00:00``)."""
+    if isinstance(value, str) and _UTC_TIME.fullmatch(value):
+        try:
+            datetime.fromisoformat(value.replace("Z", "+00:00"))
+        except ValueError:
+            pass
+        else:
+            return value
+    raise RecordError(field, f"expected a UTC time such as '2026-12-15T03:30:00Z', found {describe(value)}")
 
 
 def check_record_pose(value: object, field: str) -> Pose:

@@ -7,7 +7,9 @@ renaming of parameters that keeps each parameter's type maps the new skill's eff
 (:func:`effect_renaming`). :func:`refine` then keeps the known skill's name, parameters, frame and motion, and
 its preconditions and inequalities that the new demonstration supports too (under the renaming); the others
 are dropped and reported. The refined skill carries the provenance of both demonstrations, so a skill taught
-N times says so. A demonstration whose effects differ is not this skill: :func:`effect_difference` says how.
+N times says so, and the teacher's edits of the known skill (:func:`onedemo.skill.edits.apply_edits`): a
+precondition the teacher struck out stays struck. A demonstration whose effects differ is not this skill:
+:func:`effect_difference` says how.
 
 Transitions of one action label in a symbolic trajectory are the same skill by construction: the label names
 it and fixes the parameters. :func:`refine_labelled` combines every transition of a label the same way, safely:
@@ -33,6 +35,7 @@ from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 
 from onedemo.scene.network import Triplet
+from onedemo.skill.edits import apply_edits
 from onedemo.skill.lift import LabelledLift
 from onedemo.skill.model import Literal, Skill
 
@@ -77,12 +80,13 @@ def refine(known: Skill, new: Skill, mapping: dict[str, str]) -> Refinement:
     dropped = tuple(lit for lit in known.preconditions if lit not in kept)
     pairs = {frozenset((mapping[a], mapping[b])) for a, b in new.inequalities}
     unequal = tuple(pair for pair in known.inequalities if frozenset(pair) in pairs)
-    skill = replace(
+    refined = replace(
         known,
         preconditions=kept,
         inequalities=unequal,
         provenance=(*known.provenance, *new.provenance),
     )
+    skill = apply_edits(refined, known.edits)
     return Refinement(skill, dropped, tuple(pair for pair in known.inequalities if pair not in unequal))
 
 
