@@ -217,7 +217,7 @@ def _user_names(names: Sequence[str]) -> list[str | None]:
 
 def _relations_text(current: Library, predicates_file: Path | str | None) -> str | None:
     """The text of the library's predicates file after this learn, or ``None`` for the defaults."""
-    kept = read_text(current.predicates_file, LibraryError) if current.predicates_file is not None else None
+    kept = current.relations
     if predicates_file is None:
         return kept
     given = read_text(Path(predicates_file), PredicateFileError)

@@ -24,7 +24,7 @@ from onedemo.codegen.program import format_drl_program, program_from_plan, trans
 from onedemo.codegen.urscript import format_urscript_program
 from onedemo.errors import InputError, LibraryError
 from onedemo.jsonfile import dumps, read_json, read_text, write_atomic
-from onedemo.library import PREDICATES_FILE, load_library
+from onedemo.library import PREDICATES_FILE, Library, load_library
 from onedemo.names import original_name
 from onedemo.planning.contracts import contract_json
 from onedemo.planning.planners import DEFAULT_PLANNER
@@ -100,10 +100,32 @@ def plan_into_folder(
     cell_file = read_cell(cell)
     init_scene = read_scene(init)
     goal_scene = read_scene(goal) if goal is not None else None
+    return plan_library_into_folder(
+        lib, init_scene, goal_scene, goal_facts, out, planner, timeout_s, optimal, include_all, cell_file
+    )
+
+
+def plan_library_into_folder(
+    lib: Library,
+    init: Scene,
+    goal: Scene | None,
+    goal_facts: str | None,
+    out: Path | str,
+    planner: str = DEFAULT_PLANNER,
+    timeout_s: float = DEFAULT_TIMEOUT_S,
+    optimal: bool = False,
+    include_all: bool = False,
+    cell: CellFile | None = None,
+) -> PlanOutcome:
+    """:func:`plan_into_folder` for a library and scenes already read (the teach pendant plans from its live cell).
+
+    Raises:
+        InputError: The goal is malformed, or the folder cannot be written.
+    """
     report = plan_scenes(
         lib.skills,
-        init_scene,
-        goal_scene,
+        init,
+        goal,
         goal_facts,
         planner=planner,
         timeout_s=timeout_s,
@@ -111,8 +133,7 @@ def plan_into_folder(
         include_all=include_all,
         predicates=lib.predicates,
     )
-    relations = read_text(lib.predicates_file, LibraryError) if lib.predicates_file is not None else None
-    written = write_plan_folder(out, report, init_scene, goal_scene, relations, cell_file, lib.skills)
+    written = write_plan_folder(out, report, init, goal, lib.relations, cell, lib.skills)
     return PlanOutcome(report, Path(out), tuple(written))
 
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from onedemo.errors import LibraryError
-from onedemo.jsonfile import dumps, read_json
+from onedemo.jsonfile import dumps, read_json, read_text
 from onedemo.library.commit import commit, consistent, recover_library
 from onedemo.library.layout import PREDICATES_FILE, SKILLS_DIR
 from onedemo.library.lock import locked
@@ -40,6 +40,16 @@ class Library:
         """The library's copy of its predicates file, if it has one."""
         file = self.path / PREDICATES_FILE
         return file if file.is_file() else None
+
+    @property
+    def relations(self) -> str | None:
+        """The text of the library's predicates file (copied into plan folders and kept on save), if it has one.
+
+        Raises:
+            LibraryError: The file cannot be read.
+        """
+        file = self.predicates_file
+        return read_text(file, LibraryError) if file is not None else None
 
     @property
     def predicates(self) -> PredicateSet:

@@ -18,8 +18,6 @@ from typing import Any
 
 from onedemo.app.learn import save_skills
 from onedemo.codegen.cell import CellConfig
-from onedemo.errors import LibraryError
-from onedemo.jsonfile import read_text
 from onedemo.library import DOMAIN_FILE, Library, load_library, locked
 from onedemo.names import user_skill_name
 from onedemo.pendant.cards import skill_card
@@ -103,8 +101,7 @@ class LibraryEditor:
         with locked(self.library):
             current = load_library(self.library, must_exist=False)
             skills = change(current)
-            relations = read_text(current.predicates_file, LibraryError) if current.predicates_file else None
-            save_skills(self.library, skills, current.predicates, relations, self.cell)
+            save_skills(self.library, skills, current.predicates, current.relations, self.cell)
         return self.library_doc()
 
 

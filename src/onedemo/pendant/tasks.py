@@ -18,13 +18,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from onedemo.app.plan import CellFile, step_words, write_plan_folder
+from onedemo.app.plan import CellFile, plan_library_into_folder, step_words
 from onedemo.app.simulate import execute_folder
-from onedemo.errors import InputError, LibraryError
-from onedemo.jsonfile import read_text
+from onedemo.errors import InputError
 from onedemo.library import load_library
 from onedemo.pendant.refused import PendantError, error_text
-from onedemo.planning.session import PlanReport, plan_scenes
+from onedemo.planning.session import PlanReport
 from onedemo.planning.task import Step
 from onedemo.scene.codec import SCENE_FORMAT, frame_json, header_json
 from onedemo.scene.files import Scene
@@ -67,14 +66,10 @@ def plan_goal(
             raise PendantError(f"goal_scene: expected the nodes of the cell, found {unknown[0]!r}", 422)
     lib = load_library(library, must_exist=False)
     try:
-        report = plan_scenes(
-            lib.skills, init, goal, goal_facts, planner=planner, timeout_s=timeout_s, predicates=lib.predicates
-        )
-        relations = read_text(lib.predicates_file, LibraryError) if lib.predicates_file else None
-        write_plan_folder(folder, report, init, goal, relations, cell, lib.skills)
+        outcome = plan_library_into_folder(lib, init, goal, goal_facts, folder, planner, timeout_s, cell=cell)
     except InputError as err:
         raise PendantError(error_text(err), 422) from err
-    return PlannedTask(report, init, goal, goal_facts, folder)
+    return PlannedTask(outcome.report, init, goal, goal_facts, folder)
 
 
 def plan_doc(plan: PlannedTask) -> dict[str, Any]:

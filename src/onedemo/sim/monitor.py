@@ -153,9 +153,8 @@ class Monitor:
         if self.held is None or self.network.holds(HOLDING, self.gripper, self.held):
             return None
         fact = FailedFact(f"({HOLDING} {self.gripper} {self.held})", True, False)
-        words = (
-            f"during step {self.step} {self.step_pddl} '{self.held}' left the gripper while it was held: {_said(fact)}"
-        )
+        told = said(fact, self.predicates)
+        words = f"during step {self.step} {self.step_pddl} '{self.held}' left the gripper while it was held: {told}"
         return self._deviation("slip", "during", (fact,), (), words)
 
     def between(self, predicted: Mapping[str, Pose]) -> Deviation | None:
@@ -170,7 +169,9 @@ class Monitor:
         when = f"before step {self.step} {self.step_pddl}"
         if facts:
             kind = classify_facts(facts, self.network)
-            words = f"{when} the scene is not as the last step left it: " + "; ".join(_said(f) for f in facts)
+            words = f"{when} the scene is not as the last step left it: " + "; ".join(
+                said(f, self.predicates) for f in facts
+            )
             return self._deviation(kind, "before", facts, marked, words)
         if marked:
             words = f"{when} {', '.join(str(d) for d in marked)}, its relations unchanged"
@@ -188,14 +189,16 @@ class Monitor:
         if not facts and not moved:
             return None
         kind = classify_facts(facts, self.network) if facts else "nudge"
-        told = [*(_said(f) for f in facts), *(str(d) for d in moved)]
+        told = [*(said(f, self.predicates) for f in facts), *(str(d) for d in moved)]
         words = f"during step {self.step} {self.step_pddl} objects it does not touch changed: " + "; ".join(told)
         return self._deviation(kind, "after", facts, moved, words)
 
     def failed(self, when: str, facts: Sequence[FailedFact]) -> Deviation:
         """A deviation for the step's own contract: a precondition (``before``) or an effect (``after``) failed."""
         what = "precondition" if when == "before" else "effect"
-        words = f"{when} step {self.step} {self.step_pddl}: {what} " + "; ".join(_said(f) for f in facts)
+        words = f"{when} step {self.step} {self.step_pddl}: {what} " + "; ".join(
+            said(f, self.predicates) for f in facts
+        )
         return self._deviation("deviation", when, tuple(facts), (), words)
 
     def _deviation(
@@ -207,7 +210,7 @@ class Monitor:
         """The relational facts that differ from the reference, leaving out those about ``involved`` nodes."""
         before, now = _relational(self.reference.facts), _relational(self.network.facts)
         out = [
-            FailedFact(_pddl(t), t in before, t in now)
+            FailedFact(str(t), t in before, t in now)
             for t in sorted(before ^ now, key=lambda t: (t.label, t.nodes))
             if not set(t.nodes) & set(involved)
         ]
@@ -256,10 +259,6 @@ def _relational(facts: Collection[Triplet]) -> frozenset[Triplet]:
     return frozenset(t for t in facts if not t.label.startswith("is_a"))
 
 
-def _pddl(triplet: Triplet) -> str:
-    return "(" + " ".join((triplet.label, *triplet.nodes)) + ")"
-
-
 def _label(fact: str) -> str:
     return fact.strip("()").split()[0]
 
@@ -281,7 +280,3 @@ def said(fact: FailedFact, predicates: PredicateSet | None = None) -> str:
     else:
         phrase = text
     return f"{phrase} [{fact}]"
-
-
-def _said(fact: FailedFact) -> str:
-    return said(fact)

@@ -64,12 +64,8 @@ def apply_edits(skill: Skill, edits: Sequence[UserEdit]) -> Skill:
         kept.append(edit)
     if not kept:
         return skill
-    gone = {_key(e.literal) for e in kept if e.kind == "strike" and e.literal is not None}
-    preconditions = tuple(lit for lit in skill.preconditions if _key(lit) not in gone)
+    gone = {e.literal.key for e in kept if e.kind == "strike" and e.literal is not None}
+    preconditions = tuple(lit for lit in skill.preconditions if lit.key not in gone)
     if preconditions == skill.preconditions and len(kept) == len(skill.edits):
         return skill
     return replace(skill, preconditions=preconditions, edits=tuple(kept))
-
-
-def _key(lit: Literal) -> tuple[str, tuple[str, ...], bool]:
-    return (lit.label, lit.args, lit.negated)

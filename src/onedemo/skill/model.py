@@ -52,6 +52,11 @@ class Literal:
         atom = "(" + " ".join((self.label, *(f"?{a}" for a in self.args))) + ")"
         return f"(not {atom})" if self.negated else atom
 
+    @property
+    def key(self) -> tuple[str, tuple[str, ...], bool]:
+        """The literal without its Π origin: label, arguments, negated (the same condition, whatever Π gave it)."""
+        return (self.label, self.args, self.negated)
+
 
 @dataclass(frozen=True)
 class FrameChoice:

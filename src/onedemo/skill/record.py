@@ -235,9 +235,7 @@ def _edit(value: object, where: str, declared: Sequence[str], preconditions: Seq
         return UserEdit(kind, time, tool, previous_name=check_code_name(*fields("previous_name")))
     value, field = fields("literal")
     literal = _literal(value, field, declared)
-    if any(
-        (lit.label, lit.args, lit.negated) == (literal.label, literal.args, literal.negated) for lit in preconditions
-    ):
+    if any(lit.key == literal.key for lit in preconditions):
         raise RecordError(field, f"expected a precondition struck out, found {literal.pddl()!r} still among them")
     return UserEdit(kind, time, tool, literal=literal)
 

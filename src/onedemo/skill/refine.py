@@ -159,12 +159,12 @@ def refine_labelled(
     literal: dict[Key, Literal] = {}
     supported: set[Key] | None = None
     for lift in lifts:
-        keys = {_key(lit) for lit in lift.preconditions}
+        keys = {lit.key for lit in lift.preconditions}
         for lit in sorted(lift.preconditions):
-            literal.setdefault(_key(lit), lit)
+            literal.setdefault(lit.key, lit)
         supported = keys if supported is None else supported & keys
     kept_pre = supported or set()
-    first = {_key(lit) for lit in lifts[0].preconditions}
+    first = {lit.key for lit in lifts[0].preconditions}
 
     adds = [lit for lift in lifts for _, readings in lift.add for lit in sorted(readings)]
     kept_adds = [
@@ -184,11 +184,11 @@ def refine_labelled(
     for lift in lifts:
         for _, readings in (*lift.add, *lift.delete):
             for lit in sorted(readings):
-                literal.setdefault(_key(lit), lit)
+                literal.setdefault(lit.key, lit)
                 if not contradicted(lit):
-                    effects.add(_key(lit))
+                    effects.add(lit.key)
     changes = [
-        (triplet, sorted(_key(lit) for lit in readings if _key(lit) in effects))
+        (triplet, sorted(lit.key for lit in readings if lit.key in effects))
         for lift in lifts
         for triplet, readings in (*lift.add, *lift.delete)
     ]
@@ -222,10 +222,6 @@ def refine_labelled(
         transitions=len(lifts),
         unexplained=tuple(sorted(set(unexplained))),
     )
-
-
-def _key(lit: Literal) -> Key:
-    return (lit.label, lit.args, lit.negated)
 
 
 def _find(parent: dict[str, str], v: str) -> str:

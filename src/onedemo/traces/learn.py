@@ -49,7 +49,7 @@ from onedemo.skill.diff import pi_sets
 from onedemo.skill.lift import Binding, lift_labelled, variable_names
 from onedemo.skill.model import Literal
 from onedemo.skill.refine import LabelledSchema, refine_labelled
-from onedemo.traces.reader import OBJECT, Label, Problem, Signature, Trajectory
+from onedemo.traces.reader import OBJECT, Label, Problem, Signature, Trajectory, type_ancestors
 
 MethodName = TypingLiteral["default", "paper"]
 
@@ -285,7 +285,7 @@ def _unobserved(
     typed = dict(parameters)
     pre = []
     for label, arg_types in sorted(predicates.items()):
-        choices = [[v for v in variables if arg in _ancestors(typed[v], hierarchy)] for arg in arg_types]
+        choices = [[v for v in variables if arg in type_ancestors(typed[v], hierarchy)] for arg in arg_types]
         for args in product(*choices):
             if len(set(args)) == len(args):
                 pre.append(Literal(label, tuple(args), False, "pi_same"))
@@ -310,7 +310,7 @@ def _absent(
     """Facts over distinct parameters (of fitting types) false before and after the transition, negated."""
     out = set()
     for label, arg_types in sorted(predicates.items()):
-        choices = [[v for v in binding.variables if arg in _ancestors(typed[v], hierarchy)] for arg in arg_types]
+        choices = [[v for v in binding.variables if arg in type_ancestors(typed[v], hierarchy)] for arg in arg_types]
         for args in product(*choices):
             if len(set(args)) < len(args):
                 continue
@@ -327,20 +327,11 @@ def _hierarchy(transitions: Sequence[Transition], signature: Signature | None) -
     return {t: OBJECT for tr in transitions for t in tr.types.values() if t != OBJECT}
 
 
-def _ancestors(pddl_type: str, hierarchy: Mapping[str, str]) -> list[str]:
-    out = [pddl_type]
-    while out[-1] != OBJECT and out[-1] in hierarchy and hierarchy[out[-1]] not in out:
-        out.append(hierarchy[out[-1]])
-    if out[-1] != OBJECT:
-        out.append(OBJECT)
-    return out
-
-
 def _common(types: Sequence[str], hierarchy: Mapping[str, str]) -> str:
     """The most specific type above every type of ``types``."""
-    shared = _ancestors(types[0], hierarchy)
+    shared = type_ancestors(types[0], hierarchy)
     for t in types[1:]:
-        above = set(_ancestors(t, hierarchy))
+        above = set(type_ancestors(t, hierarchy))
         shared = [a for a in shared if a in above]
     return shared[0] if shared else OBJECT
 

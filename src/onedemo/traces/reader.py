@@ -81,12 +81,7 @@ class Signature:
 
     def ancestors(self, pddl_type: str) -> list[str]:
         """``pddl_type`` and every type above it, up to ``object``."""
-        out = [pddl_type]
-        while out[-1] != OBJECT and out[-1] in self.types and self.types[out[-1]] not in out:
-            out.append(self.types[out[-1]])
-        if out[-1] != OBJECT:
-            out.append(OBJECT)
-        return out
+        return type_ancestors(pddl_type, self.types)
 
 
 def read_trajectory(path: Path) -> Trajectory:
@@ -274,3 +269,13 @@ def _flat(item: SList, file: str, what: str) -> tuple[str, tuple[str, ...]]:
     if texts[0] == "not" or any(t.startswith("?") or t == "-" for t in texts):
         raise InputError(file, item.line, f"expected {what} over objects, found ({' '.join(texts)})")
     return texts[0], tuple(texts[1:])
+
+
+def type_ancestors(pddl_type: str, hierarchy: Mapping[str, str]) -> list[str]:
+    """``pddl_type`` and every type above it in ``hierarchy`` (type → parent), up to ``object``; a cycle ends it."""
+    out = [pddl_type]
+    while out[-1] != OBJECT and out[-1] in hierarchy and hierarchy[out[-1]] not in out:
+        out.append(hierarchy[out[-1]])
+    if out[-1] != OBJECT:
+        out.append(OBJECT)
+    return out

@@ -17,7 +17,6 @@ without the goal.
 
 from __future__ import annotations
 
-import json
 import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -126,7 +125,7 @@ def execute_faulted(job: FaultJob) -> FaultOutcome:
         except ProgramError as err:
             return FaultOutcome(job.kind, job.seed, planned, job.problems, reason=f"refused: {err.message}")
         final = read_scene(Path(tmp) / "final.json")
-        reached = bool(json.loads((Path(tmp) / "final.json").read_text(encoding="utf-8"))["goal_reached"])
+        reached = result.reached  # what final.json says
     fresh = scene_network(final)
     fresh_unmet = [f for f, value in result.goal if (f in fresh.facts) != value]
     wrong_place = arrangement_of(final) != arrangement_of(job.goal)
