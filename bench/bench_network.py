@@ -1,12 +1,14 @@
-"""Network updates per second: 10, 30 and 100 objects, and the paper's cell, the vectorised evaluator against the naive.
+"""Network updates per second: 5 to 100 objects and the paper's cell, each evaluator against the naive one.
 
-Both evaluators run on the same frames in the same process, so the ratio is meaningful on any machine (the
-absolute rates depend on its load). The random scenes jitter every pose in every frame, the worst case for
-the update (no row, pair or relation of the previous update can be reused); 100 objects is the issue's
-size (134 nodes: the gripper, 33 spots, 100 cubes). The paper's cell is its demonstration by the kinematic
-teacher (unstack, place, pick, stack) twice: exact, as the teacher records it (objects still while the
-gripper moves), and with camera noise on every pose. Targets: 1,000 updates/s at 100 objects and 20,000 for
-the paper's cell, on one core.
+Every evaluator runs on the same frames in the same process, so the ratio is meaningful on any machine (the
+absolute rates depend on its load): ``auto`` (the default), ``vector`` (numpy), ``pairs`` (pair by pair in plain
+floats) and ``naive`` (the reference, every pair and every measure from scratch). The crossover of ``vector`` and
+``pairs`` is where ``auto`` switches (``PAIRS_UP_TO``). The random scenes jitter every pose in every frame, the
+worst case for the update (no row, pair or relation of the previous update can be reused); 100 objects is the
+issue's size (134 nodes: the gripper, 33 spots, 100 cubes). The paper's cell is its demonstration by the
+kinematic teacher (unstack, place, pick, stack) twice: exact, as the teacher records it (objects still while the
+gripper moves), and with camera noise on every pose. Targets: 1,000 updates/s at 100 objects and 20,000 for the
+paper's cell, on one core.
 
 Run with ``make bench`` or ``python bench/bench_network.py [--repeat 5]``.
 """
@@ -25,7 +27,7 @@ from onedemo.geometry import Pose
 from onedemo.scene.cells import paper_cell
 from onedemo.scene.model import Header, Node, Observation
 from onedemo.scene.predicates import PredicateSet, default_predicates
-from onedemo.scene.update import Evaluator, initial_network, update
+from onedemo.scene.update import PAIRS_UP_TO, Evaluator, initial_network, update
 
 
 def scene(rng: np.random.Generator, objects: int, frames: int = 20) -> tuple[Header, list[Observation]]:
@@ -51,36 +53,50 @@ def paper_frames(noisy: bool) -> tuple[Header, list[Observation]]:
 def rate(
     header: Header, frames: list[Observation], evaluator: Evaluator, repeat: int, predicates: PredicateSet
 ) -> float:
-    """Updates per second, the best of ``repeat`` runs over the frames."""
-    best = 0.0
-    for _ in range(repeat):
+    """Updates per second, the best of at least ``repeat`` runs over the frames and at least MIN_SECONDS."""
+    best, spent, runs = 0.0, 0.0, 0
+    while runs < repeat or spent < MIN_SECONDS:
         start = time.perf_counter()
         network = initial_network(header)
         for frame in frames:
             network = update(network, frame, header, predicates, evaluator)
-        best = max(best, len(frames) / (time.perf_counter() - start))
+        elapsed = time.perf_counter() - start
+        best, spent, runs = max(best, len(frames) / elapsed), spent + elapsed, runs + 1
     return best
+
+
+MIN_SECONDS = 0.5
+"""Every measured evaluator runs at least this long, so that a fast one is not timed on one noisy run."""
+
+TARGETS = {"100 objects": 1_000.0, "paper cell": 20_000.0, "paper cell, noisy": 20_000.0}
+"""The issue's targets for the default evaluator, updates per second on one core."""
 
 
 def main() -> None:
     """Prints the table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=3, help="runs of the vectorised evaluator (the best counts)")
+    parser.add_argument("--repeat", type=int, default=3, help="runs of each evaluator but the naive (the best counts)")
     args = parser.parse_args()
     rng = np.random.default_rng(0)
     close_to = default_predicates(close_to=True)
     cases: list[tuple[str, Header, list[Observation], PredicateSet, int]] = []
-    for objects in (10, 30, 100):
+    for objects in (5, 10, 15, 20, 30, 100):
         header, frames = scene(rng, objects)
         cases.append((f"{objects} objects", header, frames, close_to, 5 if objects < 100 else 3))
     for noisy in (False, True):
         header, frames = paper_frames(noisy)
         cases.append((f"paper cell{', noisy' if noisy else ''}", header, frames, default_predicates(), len(frames)))
-    print(f"{'scene':>18} {'vector upd/s':>13} {'naive upd/s':>12} {'speed-up':>9}")
+    print(f"updates per second (auto = the default: pairs up to {PAIRS_UP_TO} nodes, else vector)")
+    print(f"{'scene':>18} {'nodes':>5} {'auto':>9} {'vector':>9} {'pairs':>9} {'naive':>8} {'auto/naive':>10} target")
     for name, header, frames, predicates, naive_frames in cases:
-        vector = rate(header, frames, "vector", args.repeat, predicates)
+        auto, vector, pairs = (rate(header, frames, e, args.repeat, predicates) for e in ("auto", "vector", "pairs"))
         naive = rate(header, frames[:naive_frames], "naive", 1, predicates)
-        print(f"{name:>18} {vector:>13.1f} {naive:>12.1f} {vector / naive:>8.1f}x")
+        target = TARGETS.get(name)
+        verdict = "" if target is None else f"{target:,.0f} {'met' if auto >= target else 'MISSED'}"
+        print(
+            f"{name:>18} {len(header.nodes):>5} {auto:>9.1f} {vector:>9.1f} {pairs:>9.1f} {naive:>8.1f}"
+            f" {auto / naive:>9.1f}x {verdict}"
+        )
 
 
 if __name__ == "__main__":

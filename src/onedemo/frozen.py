@@ -1,17 +1,19 @@
 """An immutable mapping that pickles: the read-only view every value object holds its mappings in.
 
 :class:`FrozenMap` copies what it is given into a private dict and offers only the reading half of the mapping
-protocol, like :class:`types.MappingProxyType`, but it also pickles (so values cross process boundaries, as the
-study's workers under the ``spawn`` start method need) and compares equal to any mapping with the same items.
+protocol (at the speed of the dict's own methods and views, which are read-only), like
+:class:`types.MappingProxyType`, but it also pickles (so values cross process boundaries, as the study's workers
+under the ``spawn`` start method need) and compares equal to any mapping with the same items.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Mapping
-from typing import Any, TypeVar
+from collections.abc import ItemsView, Iterable, Iterator, KeysView, Mapping, ValuesView
+from typing import Any, TypeVar, overload
 
 K = TypeVar("K")
 V = TypeVar("V")
+T = TypeVar("T")
 
 
 class FrozenMap(Mapping[K, V]):
@@ -34,6 +36,27 @@ class FrozenMap(Mapping[K, V]):
 
     def __len__(self) -> int:
         return len(self._items)
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._items
+
+    @overload
+    def get(self, key: K, /) -> V | None: ...
+
+    @overload
+    def get(self, key: K, default: V | T, /) -> V | T: ...
+
+    def get(self, key: K, default: object = None, /) -> object:  # noqa: D102 - Mapping.get at the dict's speed
+        return self._items.get(key, default)
+
+    def keys(self) -> KeysView[K]:  # noqa: D102 - the dict's own (read-only) views, not the Python-level mixins
+        return self._items.keys()
+
+    def values(self) -> ValuesView[V]:  # noqa: D102
+        return self._items.values()
+
+    def items(self) -> ItemsView[K, V]:  # noqa: D102
+        return self._items.items()
 
     def __repr__(self) -> str:
         return f"FrozenMap({self._items!r})"

@@ -6,8 +6,8 @@ from onedemo.geometry import TOOL_DOWN, Pose
 from onedemo.scene.geometry_arrays import SceneArrays
 from onedemo.scene.model import Header, Node, Observation
 from onedemo.scene.network import SemanticNetwork, Triplet
-from onedemo.scene.predicates import custom_relation, default_predicates
-from onedemo.scene.update import initial_network, update
+from onedemo.scene.predicates import PredicateSet, custom_relation, default_predicates
+from onedemo.scene.update import Evaluator, initial_network, update
 
 CUBE = (0.05, 0.05, 0.05)
 
@@ -122,21 +122,33 @@ def random_scene(rng: np.random.Generator, n: int) -> tuple[Header, dict[str, Po
     return Header(0.0, tuple(nodes)), poses
 
 
-def test_vectorised_and_naive_evaluators_agree_on_random_scenes() -> None:
+EVALUATORS: tuple[Evaluator, ...] = ("auto", "vector", "pairs", "naive")
+
+
+def run_all(header: Header, frames: list[Observation], predicates: PredicateSet, trial: int) -> None:
+    """Updates one network per evaluator through ``frames``; each must give the naive reference's facts."""
+    networks = {evaluator: initial_network(header) for evaluator in EVALUATORS}
+    for k, obs in enumerate(frames):
+        for evaluator in EVALUATORS:
+            networks[evaluator] = update(networks[evaluator], obs, header, predicates, evaluator)
+        for evaluator in EVALUATORS:
+            assert networks[evaluator].facts == networks["naive"].facts, f"{evaluator}, trial {trial}, frame {k}"
+            assert networks[evaluator].t_s == obs.t_s
+
+
+def test_every_evaluator_agrees_with_the_naive_one_on_random_scenes() -> None:
     rng = np.random.default_rng(11)
     predicates = default_predicates(close_to=True)
     for trial in range(40):
         header, poses = random_scene(rng, int(rng.integers(2, 12)))
-        vec, naive = initial_network(header), initial_network(header)
+        frames = []
         for k in range(4):  # a few frames, so that hysteresis is compared too
             jittered = {
                 n: Pose.from_list([*np.add(p.position, rng.normal(0, 0.01, 3)), *p.quaternion])
                 for n, p in poses.items()
             }
-            obs = Observation(k / 30, FrozenMap(jittered), bool(rng.random() < 0.5))
-            vec = update(vec, obs, header, predicates, "vector")
-            naive = update(naive, obs, header, predicates, "naive")
-            assert vec.facts == naive.facts, f"trial {trial}, frame {k}"
+            frames.append(Observation(k / 30, FrozenMap(jittered), bool(rng.random() < 0.5)))
+        run_all(header, frames, predicates, trial)
 
 
 def test_users_register_their_own_predicates() -> None:
@@ -193,22 +205,20 @@ def crowded_scene(rng: np.random.Generator, n: int) -> tuple[Header, dict[str, P
     return header, spread
 
 
-def test_vectorised_and_naive_evaluators_agree_on_random_scenes_of_100_objects() -> None:
+def test_every_evaluator_agrees_with_the_naive_one_on_random_scenes_of_100_objects() -> None:
     rng = np.random.default_rng(12)
     predicates = default_predicates(close_to=True)
     for trial in range(2):
         header, poses = crowded_scene(rng, 100)
-        vec, naive = initial_network(header), initial_network(header)
+        frames = []
         for k in range(3):
             moved = {
                 n: Pose.from_list([*np.add(p.position, rng.normal(0, 0.01, 3)), *p.quaternion])
                 for n, p in poses.items()
                 if rng.random() < 0.7  # some nodes keep their pose object: their rows are reused
             }
-            obs = Observation(k / 30, FrozenMap(moved), bool(rng.random() < 0.5))
-            vec = update(vec, obs, header, predicates, "vector")
-            naive = update(naive, obs, header, predicates, "naive")
-            assert vec.facts == naive.facts, f"trial {trial}, frame {k}"
+            frames.append(Observation(k / 30, FrozenMap(moved), bool(rng.random() < 0.5)))
+        run_all(header, frames, predicates, trial)
 
 
 def test_a_still_scene_repeated_keeps_agreeing_with_the_naive_evaluator() -> None:
@@ -216,18 +226,42 @@ def test_a_still_scene_repeated_keeps_agreeing_with_the_naive_evaluator() -> Non
     predicates = default_predicates(close_to=True)
     for trial in range(20):
         header, poses = random_scene(rng, int(rng.integers(2, 12)))
-        vec, naive = initial_network(header), initial_network(header)
+        frames = []
         for k in range(6):
             if k % 3 == 0:  # a new pose now and then, then the same pose objects again (hysteresis settles)
                 poses = {
                     n: Pose.from_list([*np.add(p.position, rng.normal(0, 0.01, 3)), *p.quaternion])
                     for n, p in poses.items()
                 }
-            obs = Observation(k / 30, FrozenMap(poses), k >= 3)
-            vec = update(vec, obs, header, predicates, "vector")
-            naive = update(naive, obs, header, predicates, "naive")
-            assert vec.facts == naive.facts, f"trial {trial}, frame {k}"
-            assert vec.t_s == k / 30
+            frames.append(Observation(k / 30, FrozenMap(poses), k >= 3))
+        run_all(header, frames, predicates, trial)
+
+
+def test_only_one_object_moving_keeps_every_evaluator_with_the_naive_one() -> None:
+    rng = np.random.default_rng(15)
+    predicates = default_predicates(close_to=True)
+    for trial in range(20):
+        header, poses = random_scene(rng, int(rng.integers(2, 12)))
+        frames = []
+        for k in range(8):  # the others keep their pose objects: their relations are taken as they were
+            name = sorted(poses)[int(rng.integers(len(poses)))]
+            poses = dict(poses)
+            poses[name] = poses[name].translated(*rng.normal(0, 0.01, 3))
+            frames.append(Observation(k / 30, FrozenMap(poses), bool(k % 4 >= 2)))
+        run_all(header, frames, predicates, trial)
+
+
+def test_a_user_measure_in_a_small_cell_is_evaluated_pair_by_pair_as_with_numpy() -> None:
+    def higher(a: Node, b: Node, arrays: SceneArrays, ia: int, ib: int) -> float:
+        return float(arrays.position[ib, 2] - arrays.position[ia, 2])
+
+    rng = np.random.default_rng(16)
+    higher_than = custom_relation("is_higher_than", ("cube", "cube"), higher, 0, 0.01)
+    predicates = default_predicates().with_relation(higher_than)
+    for trial in range(5):
+        header, poses = random_scene(rng, 5)
+        frames = [Observation(k / 30, FrozenMap(poses), False) for k in range(2)]
+        run_all(header, frames, predicates, trial)
 
 
 def test_a_network_given_as_triplets_updates_as_the_one_update_made() -> None:

@@ -3,13 +3,16 @@
 Every spatial relation is a conjunction of conditions ``measure(a, b) <= threshold``. Each condition has an
 *enter* and an *exit* threshold: the relation becomes true when every measure is within its enter threshold
 and, once true, stays true while every measure is within its exit threshold (the hysteresis of the paper's
-Fig. 3). Measures are evaluated for all candidate pairs at once with numpy (``measure``); each also has a
-plain per-pair version (``naive``) kept as the reference the vectorised one is tested against. A spatial
-measure also bounds how far apart two nodes can be while it holds (:func:`reach`), so the update evaluates a
-relation only on the pairs whose boxes are that near.
+Fig. 3). Each measure is written twice: vectorised with numpy over many pairs at once (``measure``), and for
+one pair in plain Python floats (``naive``, over :class:`~onedemo.scene.geometry_rows.SceneRows`). The
+per-pair twin is the reference the vectorised one is tested against, and it is also the faster one in a cell
+of a few nodes, where a numpy call costs more than its arithmetic. A spatial measure also bounds how far
+apart two nodes can be while it holds (:func:`reach`), so the update evaluates a relation only on the pairs
+whose boxes are that near.
 
 Relations are evaluated in registry order, and a measure may read the relations already evaluated in the
-same update: "a not held" reads ``is_holding``. Derived predicates (``is_gripper_empty``, ``is_spot_empty``,
+same update: "a not held" reads ``is_holding`` (a truth matrix for the vectorised twin, the set of true
+index pairs for the per-pair one). Derived predicates (``is_gripper_empty``, ``is_spot_empty``,
 ``is_clear_from_top``) are the absence of a relation; static predicates (``is_a_*``) come from the header.
 """
 
@@ -17,11 +20,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from onedemo.scene.geometry_arrays import BoolArray, FloatArray, IntArray, SceneArrays
+from onedemo.scene.geometry_rows import SceneRows
 from onedemo.scene.model import GRIPPER, OBJECT, SPOT, Node
 
 HOLDING = "is_holding"
@@ -41,9 +46,11 @@ CLEAR_FROM_TOP = "is_clear_from_top"
 
 Done = Mapping[str, BoolArray]
 """Relations already evaluated in this update: name -> (N, N) truth matrix."""
+PairDone = Mapping[str, AbstractSet[tuple[int, int]]]
+"""Relations already evaluated in this update: name -> the index pairs where it holds."""
 
 VectorMeasure = Callable[[SceneArrays, Done, IntArray, IntArray], FloatArray]
-PairMeasure = Callable[[SceneArrays, Done, int, int], float]
+PairMeasure = Callable[[SceneRows, PairDone, int, int], float]
 
 
 @dataclass(frozen=True)
@@ -53,7 +60,7 @@ class Condition:
     Attributes:
         what: What is measured, in words (for explanations).
         measure: Vectorised measure over the pairs ``(ia[k], ib[k])``.
-        naive: The same measure for one pair, the reference implementation.
+        naive: The same measure for one pair in plain floats: the reference, and the evaluator of small cells.
         enter: Threshold to become true.
         exit: Threshold to stay true (``exit >= enter``).
     """
@@ -170,16 +177,18 @@ def _open_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArr
     return np.full(len(ia), 0.0 if sa.gripper_closed else math.inf)
 
 
-def _open_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
-    return 0.0 if sa.gripper_closed else math.inf
+def _open_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
+    return 0.0 if sr.gripper_closed else math.inf
 
 
 def _distance_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
     return np.asarray(np.linalg.norm(sa.position[ia] - sa.position[ib], axis=1))
 
 
-def _distance_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
-    return math.dist(sa.position[a].tolist(), sa.position[b].tolist())
+def _distance_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
+    ra, rb = sr.rows[a], sr.rows[b]
+    dx, dy, dz = ra.x - rb.x, ra.y - rb.y, ra.z - rb.z
+    return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
 def _held_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
@@ -187,19 +196,20 @@ def _held_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArr
     return np.where(held[ia], math.inf, 0.0)
 
 
-def _held_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
-    holding = done[HOLDING]
-    return math.inf if any(bool(holding[g, a]) for g in range(len(sa.nodes))) else 0.0
+def _held_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
+    for _, held in done[HOLDING]:  # no generator: this runs for every candidate pair of a small cell
+        if held == a:
+            return math.inf
+    return 0.0
 
 
 def _gap_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
     return np.asarray(np.abs(sa.bottom[ia] - sa.top[ib]))
 
 
-def _gap_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
-    bottom = float(sa.position[a, 2] - sa.half[a, 2])
-    top = float(sa.position[b, 2] + sa.half[b, 2])
-    return abs(bottom - top)
+def _gap_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
+    ra, rb = sr.rows[a], sr.rows[b]
+    return abs((ra.z - ra.hz) - (rb.z + rb.hz))
 
 
 def _no_overlap_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
@@ -212,24 +222,22 @@ def _no_overlap_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> Fl
     return np.asarray(1.0 - fraction)
 
 
-def _no_overlap_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
-    inter = 1.0
-    for axis in (0, 1):
-        lo = max(sa.position[a, axis] - sa.half[a, axis], sa.position[b, axis] - sa.half[b, axis])
-        hi = min(sa.position[a, axis] + sa.half[a, axis], sa.position[b, axis] + sa.half[b, axis])
-        inter *= max(float(hi - lo), 0.0)
-    area_a = 4.0 * float(sa.half[a, 0] * sa.half[a, 1])
-    area_b = 4.0 * float(sa.half[b, 0] * sa.half[b, 1])
-    smaller = min(area_a, area_b)
-    return 1.0 - (inter / smaller if smaller > 0 else 0.0)
+def _no_overlap_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
+    ra, rb = sr.rows[a], sr.rows[b]
+    side_x = min(ra.x + ra.hx, rb.x + rb.hx) - max(ra.x - ra.hx, rb.x - rb.hx)
+    side_y = min(ra.y + ra.hy, rb.y + rb.hy) - max(ra.y - ra.hy, rb.y - rb.hy)
+    inter = max(side_x, 0.0) * max(side_y, 0.0)
+    area = 4.0 * min(ra.hx * ra.hy, rb.hx * rb.hy)
+    return 1.0 - (inter / area if area > 0 else 0.0)
 
 
 def _above_table_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
     return np.asarray(np.abs(sa.bottom[ia] - sa.table_z))
 
 
-def _above_table_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
-    return abs(float(sa.position[a, 2] - sa.half[a, 2]) - sa.table_z)
+def _above_table_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
+    ra = sr.rows[a]
+    return abs((ra.z - ra.hz) - sr.table_z)
 
 
 def _outside_spot_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
@@ -239,19 +247,23 @@ def _outside_spot_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> 
     return np.asarray(np.linalg.norm(excess, axis=1))
 
 
-def _outside_spot_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
-    offset = sa.position[a] - sa.position[b]
-    in_spot = sa.rotation[b].T @ offset
-    excess = [max(abs(float(in_spot[k])) - float(sa.size[b, k]) / 2.0, 0.0) for k in (0, 1)]
-    return math.hypot(*excess)
+def _outside_spot_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
+    ra, rb = sr.rows[a], sr.rows[b]
+    dx, dy, dz = ra.x - rb.x, ra.y - rb.y, ra.z - rb.z
+    r = rb.rotation  # R^T (p_o - p_s), its x and y
+    ex = max(abs(r[0] * dx + r[3] * dy + r[6] * dz) - rb.size[0] / 2.0, 0.0)
+    ey = max(abs(r[1] * dx + r[4] * dy + r[7] * dz) - rb.size[1] / 2.0, 0.0)
+    return math.sqrt(ex * ex + ey * ey)
 
 
 def _xy_distance_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
     return np.asarray(np.linalg.norm(sa.position[ia, :2] - sa.position[ib, :2], axis=1))
 
 
-def _xy_distance_n(sa: SceneArrays, done: Done, a: int, b: int) -> float:
-    return math.dist(sa.position[a, :2].tolist(), sa.position[b, :2].tolist())
+def _xy_distance_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
+    ra, rb = sr.rows[a], sr.rows[b]
+    dx, dy = ra.x - rb.x, ra.y - rb.y
+    return math.sqrt(dx * dx + dy * dy)
 
 
 def _not_held() -> Condition:
@@ -315,6 +327,17 @@ MEASURES: Mapping[str, tuple[str, VectorMeasure, PairMeasure]] = {
 
 
 _PAIR_LOCAL = frozenset(vector for _, vector, _ in MEASURES.values())
+
+
+_OF_A = frozenset((_open_n, _held_n, _above_table_n))
+
+
+def reads_only_a(condition: Condition) -> bool:
+    """Whether the condition's per-pair measure of (a, b) reads nothing of b, so that it is one number per a.
+
+    The per-pair evaluator takes such a measure once for each a, and skips every pair of an a it rules out.
+    """
+    return condition.naive in _OF_A
 
 
 def is_pair_local(condition: Condition) -> bool:
@@ -420,11 +443,12 @@ def custom_relation(
     if exit < enter:
         raise ValueError(f"exit threshold {exit} is below enter threshold {enter}")
 
-    def naive(sa: SceneArrays, done: Done, a: int, b: int) -> float:
-        return float(measure(sa.nodes[a], sa.nodes[b], sa, a, b))
+    def naive(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
+        return float(measure(sr.nodes[a], sr.nodes[b], sr.arrays, a, b))
 
     def vector(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
-        return np.array([naive(sa, done, int(a), int(b)) for a, b in zip(ia, ib, strict=True)], dtype=float)
+        pairs = zip(ia.tolist(), ib.tolist(), strict=True)
+        return np.array([float(measure(sa.nodes[a], sa.nodes[b], sa, a, b)) for a, b in pairs], dtype=float)
 
     words = words or f"{{0}} {name.removeprefix('is_').replace('_', ' ')} {{1}}"
     return Relation(name, kinds, (Condition(name, vector, naive, enter, exit),), words)

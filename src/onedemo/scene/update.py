@@ -5,78 +5,79 @@ pose yet is not in the network), then grounds every relation of the predicate se
 pairs. A relation holds at k+1 when all its measures are within their *enter* thresholds, or when it held
 at k and all its measures are within their *exit* thresholds (Fig. 3). Derived and static facts follow.
 
-Inside the update the facts are arrays: one (N, N) truth matrix per relation over the nodes in array order
-(a :class:`Grounding`). The next update reads its hysteresis input from these matrices directly, and the
-triplets of ``SemanticNetwork.facts`` are made from them only when someone reads them. A network that came
-from elsewhere (its facts given as triplets) is turned into matrices once, at this boundary. The nodes'
-order, sizes and candidate pairs (a :class:`~onedemo.scene.geometry_arrays.Layout`) and the rows of unchanged
-poses are carried from one update to the next while the nodes stay the same.
+Inside the update each relation's truth is kept as the evaluator made it (a :class:`Grounding`): an (N, N)
+truth matrix over the nodes in array order from the vectorised evaluator, the set of true index pairs from
+the per-pair ones. The next update reads its hysteresis input from these directly, and the triplets of
+``SemanticNetwork.facts`` are made from them only when someone reads them. A network that came from
+elsewhere (its facts given as triplets) is turned into index pairs once, at this boundary. The nodes'
+order, sizes and candidate pairs (a :class:`~onedemo.scene.geometry_arrays.Layout`) and the geometry of
+unchanged poses are carried from one update to the next while the nodes stay the same, and a relation
+none of whose nodes moved is taken as it was (:class:`_Unchanged`).
 
-Two evaluators give the same Π: ``"vector"`` (numpy over the candidate pairs at once, the default) and
-``"naive"`` (every pair, one at a time: the reference of the differential test and of the benchmark). The
-vector evaluator skips the pairs that cannot satisfy a relation: when a relation has a spatial condition
-(:func:`onedemo.scene.predicates.reach`), only the pairs whose xy boxes are within that condition's reach are
-measured, found with one box-gap test over the block of candidate pairs (taken with a small margin against
-rounding, so that no pair that could hold is skipped). Each measured pair gets the same numbers as if every
-pair were measured, so the facts are the same bit for bit.
+Four evaluator names (:mod:`onedemo.scene.evaluators`): ``"vector"`` (numpy over the candidate pairs),
+``"pairs"`` (one pair at a time in plain floats), ``"auto"`` (the default: ``"pairs"`` up to
+:data:`PAIRS_UP_TO` nodes, where it is the faster, else ``"vector"``) and ``"naive"`` (every pair and every
+measure, from scratch in every update: the reference of the differential tests and of the benchmark). All
+give the same Π.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Literal, cast
+from typing import Literal
 
 import numpy as np
 
 from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
-from onedemo.scene.geometry_arrays import BoolArray, FloatArray, IntArray, Layout, SceneArrays
+from onedemo.scene.evaluators import Pairs, Prepared, prepared, relation_naive, relation_pairs, relation_vector
+from onedemo.scene.geometry_arrays import BoolArray, FloatArray, Layout, SceneArrays
+from onedemo.scene.geometry_rows import SceneRows
 from onedemo.scene.model import Header, Node, Observation
 from onedemo.scene.network import SemanticNetwork, Triplet, fact_source
-from onedemo.scene.predicates import (
-    Derived,
-    PredicateSet,
-    Relation,
-    default_predicates,
-    is_pair_local,
-    matches,
-    reach,
-    static_facts,
-)
+from onedemo.scene.predicates import PredicateSet, default_predicates, static_facts
 
-Evaluator = Literal["vector", "naive"]
+Evaluator = Literal["auto", "vector", "pairs", "naive"]
+
+PAIRS_UP_TO = 20
+"""Nodes up to which ``"auto"`` evaluates pair by pair: the two are level at about 21 (``bench/bench_network.py``)."""
+
+Truth = BoolArray | Pairs
+"""One relation's truth: an (N, N) matrix over the layout, or the index pairs where it holds."""
 
 _DEFAULTS = default_predicates()
-_PRUNE_FROM = 64
-"""Candidate pairs above which the box-gap test pays for itself."""
+_NO_PAIRS: Pairs = frozenset()
 
 
 @dataclass(frozen=True, eq=False)
 class Grounding:
-    """Π_k as arrays: what one update computed, the input of the next and the source of the triplets.
+    """Π_k as the evaluator made it: what one update computed, the input of the next and the source of the triplets.
 
     Attributes:
         header_nodes: The header's node tuple the layout was made from.
         layout: The nodes in array order.
         node_map: The network's nodes, by name.
         poses: The network's poses, by name, in layout order.
-        arrays: The stacked geometry.
-        truth: Each relation's (N, N) truth matrix, in evaluation order.
-        derived: The derived predicates of the predicate set.
+        table_z: Height of the table top.
+        gripper_closed: The gripper state.
+        geometry: The stacked geometry (numpy arrays or rows of floats, as the evaluator read it).
+        truth: Each relation's truth, in evaluation order.
+        predicates: The predicate set.
+        before: The truth of G_k each relation was evaluated against (its hysteresis input).
     """
 
     header_nodes: tuple[Node, ...]
     layout: Layout
     node_map: FrozenMap[str, Node]
     poses: dict[str, Pose]
-    arrays: SceneArrays
-    truth: dict[str, BoolArray]
-    derived: tuple[Derived, ...]
+    table_z: float
+    gripper_closed: bool
+    geometry: SceneArrays | SceneRows
+    truth: dict[str, Truth]
     predicates: PredicateSet
-    before: Mapping[str, BoolArray]
+    before: Mapping[str, Truth]
 
     def triplets(self) -> frozenset[Triplet]:
         """Π_k as triplets (made once): the relations' true pairs, the derived facts and the static type facts."""
@@ -85,27 +86,57 @@ class Grounding:
     @cached_property
     def is_settled(self) -> bool:
         """Whether this update changed no relation: then the same geometry would give the same facts again."""
-        return all(np.array_equal(truth, self.before[name]) for name, truth in self.truth.items())
+        return all(self.kept(name) for name in self.truth)
+
+    def kept(self, name: str) -> bool:
+        """Whether relation ``name`` came out of this update as it went in."""
+        return _same(self.truth[name], self.before[name])
 
     @cached_property
     def _triplets(self) -> frozenset[Triplet]:
         nodes = self.layout.nodes
         facts: set[Triplet] = set()
-        for name, truth in self.truth.items():
-            ia, ib = np.nonzero(truth)
-            facts.update(
-                Triplet(name, (nodes[a].name, nodes[b].name)) for a, b in zip(ia.tolist(), ib.tolist(), strict=True)
-            )
-        for derived in self.derived:
-            truth = self.truth[derived.relation]
-            involved = cast("list[bool]", (truth.any(axis=1) if derived.position == 0 else truth.any(axis=0)).tolist())
+        true_pairs = {name: as_pairs(truth) for name, truth in self.truth.items()}
+        for name, pairs in true_pairs.items():
+            facts.update(Triplet(name, (nodes[a].name, nodes[b].name)) for a, b in pairs)
+        for derived in self.predicates.derived:
+            busy = {pair[derived.position] for pair in true_pairs[derived.relation]}
             facts.update(
                 Triplet(derived.name, (node.name,))
-                for node, busy in zip(nodes, involved, strict=True)
-                if node.kind == derived.kind and not busy
+                for i, node in enumerate(nodes)
+                if node.kind == derived.kind and i not in busy
             )
         facts.update(_statics(self.layout))
         return frozenset(facts)
+
+
+def as_pairs(truth: Truth) -> Pairs:
+    """The index pairs where ``truth`` holds."""
+    if isinstance(truth, frozenset):
+        return truth
+    ia, ib = np.nonzero(truth)
+    return frozenset(zip(ia.tolist(), ib.tolist(), strict=True))
+
+
+def as_matrix(truth: Truth, n: int) -> BoolArray:
+    """``truth`` as an (n, n) matrix."""
+    if not isinstance(truth, frozenset):
+        return truth
+    out = np.zeros((n, n), dtype=bool)
+    if truth:
+        index = np.array(sorted(truth), dtype=np.intp)
+        out[index[:, 0], index[:, 1]] = True
+    return out
+
+
+def _same(one: Truth, other: Truth) -> bool:
+    if one is other:
+        return True
+    if isinstance(one, frozenset) and isinstance(other, frozenset):
+        return one == other
+    if isinstance(one, np.ndarray) and isinstance(other, np.ndarray):
+        return bool(np.array_equal(one, other))
+    return as_pairs(one) == as_pairs(other)
 
 
 def initial_network(header: Header) -> SemanticNetwork:
@@ -118,7 +149,7 @@ def update(
     observation: Observation,
     header: Header,
     predicates: PredicateSet | None = None,
-    evaluator: Evaluator = "vector",
+    evaluator: Evaluator = "auto",
 ) -> SemanticNetwork:
     """Returns G_{k+1} = h(G_k, y_k).
 
@@ -127,14 +158,14 @@ def update(
         observation: y_k; its poses may name a subset of the header's nodes.
         header: The nodes of the cell and the fixed poses.
         predicates: The predicate set; the defaults of docs/formats.md, "Default predicates" when omitted.
-        evaluator: ``"vector"`` or ``"naive"``; both give the same result.
+        evaluator: ``"auto"``, ``"vector"``, ``"pairs"`` or ``"naive"``; all give the same result.
 
     Returns:
         The next network.
     """
     predicates = predicates or _DEFAULTS
     source = fact_source(network)
-    previous = source if isinstance(source, Grounding) else None
+    previous = source if isinstance(source, Grounding) and evaluator != "naive" else None
     if previous is not None and _is_still(previous, network, observation, header, predicates):
         return SemanticNetwork(
             observation.t_s, network.table_z, network.nodes, network.poses, network.gripper_closed, previous
@@ -151,23 +182,29 @@ def update(
         layout, node_map = Layout.of(nodes), FrozenMap({node.name: node for node in nodes})
         poses = {node.name: merged[node.name] for node in nodes}
     pose_list = list(poses.values())
-    moved: BoolArray | None = None
+    if evaluator == "auto":
+        evaluator = "pairs" if len(pose_list) <= PAIRS_UP_TO else "vector"
+    changed: frozenset[int] | None = None
     if previous is not None and previous.layout is layout:
-        changed = [
-            i for i, (now, then) in enumerate(zip(pose_list, previous.poses.values(), strict=True)) if now is not then
-        ]
-        arrays = SceneArrays.stack(
-            layout, pose_list, header.table_z, observation.gripper_closed, (previous.arrays, changed)
-        )
-        moved = np.zeros(len(pose_list), dtype=bool)
-        moved[changed] = True
-    else:
-        arrays = SceneArrays.stack(layout, pose_list, header.table_z, observation.gripper_closed)
+        then = list(previous.poses.values())
+        changed = frozenset(i for i, pose in enumerate(pose_list) if pose is not then[i])
+    geometry = _geometry(evaluator, layout, pose_list, header.table_z, observation.gripper_closed, previous, changed)
     before = _Before(layout, network, previous)
-    unchanged = _Unchanged(previous, moved, arrays, predicates) if moved is not None and previous else None
-    truth = _ground_arrays(layout, arrays, before, predicates, evaluator, unchanged)
+    unchanged = None
+    if previous is not None and changed is not None:
+        unchanged = _Unchanged(previous, changed, observation, header, predicates)
+    truth = _ground(layout, geometry, before, predicates, unchanged, evaluator == "naive")
     grounding = Grounding(
-        header.nodes, layout, node_map, poses, arrays, truth, predicates.derived, predicates, before.used
+        header.nodes,
+        layout,
+        node_map,
+        poses,
+        header.table_z,
+        observation.gripper_closed,
+        geometry,
+        truth,
+        predicates,
+        before.used,
     )
     return SemanticNetwork(
         t_s=observation.t_s,
@@ -186,19 +223,41 @@ def ground(
     gripper_closed: bool,
     previous: Iterable[Triplet],
     predicates: PredicateSet,
-    evaluator: Evaluator = "vector",
+    evaluator: Evaluator = "auto",
 ) -> frozenset[Triplet]:
     """Grounds Π for the given geometry, with hysteresis against the ``previous`` triplets."""
     layout = Layout.of(nodes)
-    arrays = SceneArrays.build(nodes, poses, table_z, gripper_closed)
+    pose_list = [poses[node.name] for node in nodes]
+    if evaluator == "auto":
+        evaluator = "pairs" if len(nodes) <= PAIRS_UP_TO else "vector"
+    geometry = _geometry(evaluator, layout, pose_list, table_z, gripper_closed, None, None)
     before = _Before(layout, SemanticNetwork(facts=frozenset(previous)), None)
-    truth = _ground_arrays(layout, arrays, before, predicates, evaluator)
+    truth = _ground(layout, geometry, before, predicates, None, evaluator == "naive")
     poses_of = {node.name: poses[node.name] for node in nodes}
     node_map = FrozenMap({node.name: node for node in nodes})
     grounding = Grounding(
-        tuple(nodes), layout, node_map, poses_of, arrays, truth, predicates.derived, predicates, before.used
+        tuple(nodes), layout, node_map, poses_of, table_z, gripper_closed, geometry, truth, predicates, before.used
     )
     return grounding.triplets()
+
+
+def _geometry(
+    evaluator: Evaluator,
+    layout: Layout,
+    poses: list[Pose],
+    table_z: float,
+    gripper_closed: bool,
+    previous: Grounding | None,
+    changed: frozenset[int] | None,
+) -> SceneArrays | SceneRows:
+    """The geometry the evaluator reads, reusing the previous update's for the poses that did not change."""
+    then = previous.geometry if previous is not None and changed is not None else None
+    if evaluator == "vector":
+        if isinstance(then, SceneArrays):
+            return SceneArrays.stack(layout, poses, table_z, gripper_closed, (then, sorted(changed or ())))
+        return SceneArrays.stack(layout, poses, table_z, gripper_closed)
+    reuse = then if isinstance(then, SceneRows) and evaluator == "pairs" else None
+    return SceneRows.stack(layout, poses, table_z, gripper_closed, reuse)
 
 
 def _is_still(
@@ -215,7 +274,7 @@ def _is_still(
     return (
         observation.gripper_closed == network.gripper_closed
         and previous.header_nodes is header.nodes
-        and previous.arrays.table_z == header.table_z
+        and previous.table_z == header.table_z
         and (previous.predicates is predicates or previous.predicates == predicates)
         and all(poses.get(name) is observed[name] for name in observed)
         and all(name in poses for name in header.fixed_poses)
@@ -233,28 +292,38 @@ def _same_nodes(previous: Grounding, observation: Observation, header: Header) -
     )
 
 
-def _ground_arrays(
+def _ground(
     layout: Layout,
-    arrays: SceneArrays,
+    geometry: SceneArrays | SceneRows,
     before: _Before,
     predicates: PredicateSet,
-    evaluator: Evaluator,
-    unchanged: _Unchanged | None = None,
-) -> dict[str, BoolArray]:
-    """Each relation's truth matrix, in registry order (a relation may read those before it)."""
-    done: dict[str, BoolArray] = {}
+    unchanged: _Unchanged | None,
+    naive: bool,
+) -> dict[str, Truth]:
+    """Each relation's truth, in registry order (a relation may read those before it)."""
+    done: dict[str, Truth] = {}
+    matrices: dict[str, BoolArray] = {}  # what the relations so far hold, in the form the evaluator reads
+    pairs: dict[str, Pairs] = {}
     gaps: dict[tuple[str, str], FloatArray] = {}
+    n = len(layout.nodes)
     for relation in predicates.relations:
-        held = before.matrix(relation.name)
-        kept = unchanged.truth(relation, layout, held) if unchanged is not None else None
+        ready = prepared(relation, layout)
+        held = before.truth(relation.name)
+        kept = unchanged.truth(ready) if unchanged is not None else None
+        truth: Truth
         if kept is not None:
-            done[relation.name] = kept
-        elif evaluator == "vector":
-            done[relation.name] = _relation_vector(relation, layout, arrays, done, held, gaps)
+            truth = kept
+        elif isinstance(geometry, SceneArrays):
+            matrices.update((name, as_matrix(t, n)) for name, t in done.items() if name not in matrices)
+            truth = relation_vector(ready, geometry, matrices, as_matrix(held, n), gaps)
         else:
-            done[relation.name] = _relation_naive(relation, arrays, done, held)
+            evaluate = relation_naive if naive else relation_pairs
+            truth = evaluate(ready, geometry, pairs, as_pairs(held))
+        done[relation.name] = truth
+        if not isinstance(geometry, SceneArrays):
+            pairs[relation.name] = as_pairs(truth)
         if unchanged is not None:
-            unchanged.evaluated(relation.name, done[relation.name])
+            unchanged.evaluated(relation.name, truth)
     missing = [d.relation for d in predicates.derived if d.relation not in done]
     if missing:
         raise KeyError(missing[0])  # as before: a derived predicate of an unknown relation fails in the update
@@ -270,87 +339,84 @@ class _Unchanged:
     relation before it came out as in the previous update, and the previous update did not change it.
     """
 
-    def __init__(self, previous: Grounding, moved: BoolArray, arrays: SceneArrays, predicates: PredicateSet) -> None:
+    def __init__(
+        self,
+        previous: Grounding,
+        changed: frozenset[int],
+        observation: Observation,
+        header: Header,
+        predicates: PredicateSet,
+    ) -> None:
         self._previous = previous
-        self._moved = moved
+        self._changed = changed
         self._same = (
-            previous.arrays.gripper_closed == arrays.gripper_closed
-            and previous.arrays.table_z == arrays.table_z
+            previous.gripper_closed == observation.gripper_closed
+            and previous.table_z == header.table_z
             and (previous.predicates is predicates or previous.predicates == predicates)
         )
 
-    def truth(self, relation: Relation, layout: Layout, held: BoolArray) -> BoolArray | None:
-        """The previous truth of ``relation`` when it holds again, else ``None``."""
+    def truth(self, ready: Prepared) -> Truth | None:
+        """The previous truth of the relation when it holds again, else ``None``."""
         previous = self._previous
-        then = previous.truth.get(relation.name)
-        if not self._same or then is None or not all(_pair_local(relation, layout)):
+        then = previous.truth.get(ready.relation.name)
+        if not self._same or then is None or not all(ready.local):
             return None
-        candidates = _candidates(relation.kinds, layout)
-        if self._moved[candidates.rows].any() or self._moved[candidates.cols].any():
+        if self._changed and not self._changed.isdisjoint(ready.found.involved):
             return None
-        return then if np.array_equal(held, previous.before[relation.name]) else None
+        return then if previous.kept(ready.relation.name) else None
 
-    def evaluated(self, name: str, truth: BoolArray) -> None:
+    def evaluated(self, name: str, truth: Truth) -> None:
         """Notes a relation's truth: the ones after it are reusable only while each came out as before."""
         then = self._previous.truth.get(name)
-        self._same = self._same and then is not None and (truth is then or np.array_equal(truth, then))
+        self._same = self._same and then is not None and _same(truth, then)
 
 
 class _Before:
-    """The truth matrices of G_k over the current layout, the hysteresis input."""
+    """The truth of each relation in G_k over the current layout, the hysteresis input."""
 
     def __init__(self, layout: Layout, network: SemanticNetwork, previous: Grounding | None) -> None:
         self._layout = layout
         self._network = network
         self._previous = previous
-        self._from_facts: dict[str, BoolArray] | None = None
-        self.used: dict[str, BoolArray] = {}
+        self._from_facts: dict[str, Pairs] | None = None
+        self.used: dict[str, Truth] = {}
 
-    def matrix(self, name: str) -> BoolArray:
-        """Where ``name`` held at k, as an (N, N) matrix over the current layout (kept in ``used``)."""
+    def truth(self, name: str) -> Truth:
+        """Where ``name`` held at k, over the current layout (kept in ``used``)."""
         found = self.used.get(name)
         if found is None:
-            found = self.used[name] = self._matrix(name)
+            found = self.used[name] = self._held(name)
         return found
 
-    def _matrix(self, name: str) -> BoolArray:
-        n = len(self._layout.nodes)
+    def _held(self, name: str) -> Truth:
         previous = self._previous
         if previous is None:
             if self._from_facts is None:
-                self._from_facts = _matrices(self._network.facts, self._layout)
-            found = self._from_facts.get(name)
-            return found if found is not None else np.zeros((n, n), dtype=bool)
+                self._from_facts = _pairs_of_facts(self._network.facts, self._layout)
+            return self._from_facts.get(name, _NO_PAIRS)
         held = previous.truth.get(name)
         if held is None:
-            return np.zeros((n, n), dtype=bool)
+            return _NO_PAIRS
         if previous.layout is self._layout:
             return held
-        return _remap(held, previous.layout, self._layout)
+        return _remap(as_pairs(held), previous.layout, self._layout)
 
 
-def _matrices(facts: Iterable[Triplet], layout: Layout) -> dict[str, BoolArray]:
-    """The binary facts among the layout's nodes, as one truth matrix per label."""
-    n, index = len(layout.nodes), layout.index
-    out: dict[str, BoolArray] = {}
+def _pairs_of_facts(facts: Iterable[Triplet], layout: Layout) -> dict[str, Pairs]:
+    """The binary facts among the layout's nodes, as index pairs per label."""
+    index = layout.index
+    out: dict[str, set[tuple[int, int]]] = {}
     for fact in facts:
         if len(fact.nodes) == 2 and fact.nodes[0] in index and fact.nodes[1] in index:
-            matrix = out.get(fact.label)
-            if matrix is None:
-                matrix = out[fact.label] = np.zeros((n, n), dtype=bool)
-            matrix[index[fact.nodes[0]], index[fact.nodes[1]]] = True
-    return out
+            out.setdefault(fact.label, set()).add((index[fact.nodes[0]], index[fact.nodes[1]]))
+    return {label: frozenset(pairs) for label, pairs in out.items()}
 
 
-def _remap(held: BoolArray, old: Layout, new: Layout) -> BoolArray:
-    """A truth matrix over ``old``'s nodes, moved to ``new``'s (nodes ``new`` lacks are dropped)."""
-    kept = [(i, new.index[node.name]) for i, node in enumerate(old.nodes) if node.name in new.index]
-    out = np.zeros((len(new.nodes), len(new.nodes)), dtype=bool)
-    if kept:
-        src = np.array([i for i, _ in kept], dtype=np.intp)
-        dst = np.array([j for _, j in kept], dtype=np.intp)
-        out[np.ix_(dst, dst)] = held[np.ix_(src, src)]
-    return out
+def _remap(held: Pairs, old: Layout, new: Layout) -> Pairs:
+    """Index pairs over ``old``'s nodes, moved to ``new``'s (nodes ``new`` lacks are dropped)."""
+    names = [node.name for node in old.nodes]
+    index = new.index
+    return frozenset((index[names[a]], index[names[b]]) for a, b in held if names[a] in index and names[b] in index)
 
 
 def _statics(layout: Layout) -> frozenset[Triplet]:
@@ -360,130 +426,3 @@ def _statics(layout: Layout) -> frozenset[Triplet]:
         found = frozenset(Triplet(label, (name,)) for node in layout.nodes for label, name in static_facts(node))
         layout.cache["statics"] = found
     return found
-
-
-@dataclass(frozen=True)
-class _Candidates:
-    """The ordered pairs of distinct nodes whose kinds fit, as index arrays, and the block they lie in."""
-
-    ia: IntArray
-    ib: IntArray
-    rows: IntArray
-    cols: IntArray
-    distinct: BoolArray
-
-
-def _candidates(kinds: tuple[str, str], layout: Layout) -> _Candidates:
-    """The candidate pairs of ``kinds`` over the layout (made once per layout)."""
-    key = ("pairs", kinds)
-    found = layout.cache.get(key)
-    if isinstance(found, _Candidates):
-        return found
-    first = np.array([matches(kinds[0], node) for node in layout.nodes], dtype=bool)
-    second = np.array([matches(kinds[1], node) for node in layout.nodes], dtype=bool)
-    mask = np.outer(first, second)
-    np.fill_diagonal(mask, False)
-    ia, ib = np.nonzero(mask)
-    rows, cols = np.nonzero(first)[0], np.nonzero(second)[0]
-    made = _Candidates(ia, ib, rows, cols, np.asarray(rows[:, None] != cols[None, :]))
-    layout.cache[key] = made
-    return made
-
-
-def _pairs(
-    relation: Relation, layout: Layout, arrays: SceneArrays, gaps: dict[tuple[str, str], FloatArray]
-) -> tuple[IntArray, IntArray]:
-    """The candidate pairs of ``relation`` that are near enough for its spatial conditions."""
-    candidates = _candidates(relation.kinds, layout)
-    bounds = [bound for bound in map(reach, relation.conditions) if bound[0] < math.inf]
-    if not bounds or len(candidates.ia) <= _PRUNE_FROM:
-        return candidates.ia, candidates.ib
-    gap = gaps.get(relation.kinds)
-    if gap is None:
-        gap = gaps[relation.kinds] = _box_gap(arrays, candidates)
-    scale = float(max(np.abs(arrays.xy_low).max(), np.abs(arrays.xy_high).max()))
-    slack = 1e-9 + 1e-12 * scale  # rounding in the gap: never skip a pair that could hold
-    near = candidates.distinct.copy()
-    for margin, upright in bounds:
-        within = gap <= margin + slack
-        if upright:
-            rotation = arrays.rotation[candidates.cols]
-            within |= ~((rotation[:, 0, 2] == 0.0) & (rotation[:, 1, 2] == 0.0))[None, :]
-        near &= within
-    r, c = np.nonzero(near)
-    return candidates.rows[r], candidates.cols[c]
-
-
-def _box_gap(arrays: SceneArrays, candidates: _Candidates) -> FloatArray:
-    """For each pair of the block, the larger of the x and y gaps between the two xy boxes (< 0: overlapping)."""
-    low, high = arrays.xy_low, arrays.xy_high
-    rows, cols = candidates.rows, candidates.cols
-    low_r, low_c, high_r, high_c = low[rows], low[cols], high[rows], high[cols]
-    gap_x = np.maximum(low_r[:, None, 0], low_c[None, :, 0]) - np.minimum(high_r[:, None, 0], high_c[None, :, 0])
-    gap_y = np.maximum(low_r[:, None, 1], low_c[None, :, 1]) - np.minimum(high_r[:, None, 1], high_c[None, :, 1])
-    return np.asarray(np.maximum(gap_x, gap_y))
-
-
-def _relation_vector(
-    relation: Relation,
-    layout: Layout,
-    arrays: SceneArrays,
-    done: Mapping[str, BoolArray],
-    before: BoolArray,
-    gaps: dict[tuple[str, str], FloatArray],
-) -> BoolArray:
-    """The relation over its near candidate pairs; a pair out of the running is not measured any further.
-
-    A pair is out once a measure exceeds its exit threshold, or its enter threshold when it did not hold
-    before: the relation cannot hold for it whatever the other measures say. The pair-local measures are
-    taken only on the pairs still in the running (the same numbers, pair by pair); any other measure on all.
-    """
-    n = len(arrays.nodes)
-    ia, ib = _pairs(relation, layout, arrays, gaps)
-    enter = np.ones(len(ia), dtype=bool)
-    stay = before[ia, ib]
-    local = _pair_local(relation, layout)
-    for condition, is_local in zip(relation.conditions, local, strict=True):
-        alive = enter | stay
-        if is_local and not alive.all():
-            if not alive.any():
-                break
-            rows = np.flatnonzero(alive)
-            measure = condition.measure(arrays, done, ia[rows], ib[rows])
-            enter[rows] &= measure <= condition.enter
-            stay[rows] &= measure <= condition.exit
-        else:
-            measure = condition.measure(arrays, done, ia, ib)
-            enter &= measure <= condition.enter
-            stay &= measure <= condition.exit
-    truth = np.zeros((n, n), dtype=bool)
-    truth[ia, ib] = enter | stay
-    return truth
-
-
-def _pair_local(relation: Relation, layout: Layout) -> tuple[bool, ...]:
-    """Which conditions of ``relation`` are pair-local (remembered in the layout, per relation object)."""
-    key = ("local", id(relation))
-    found = layout.cache.get(key)
-    if not (isinstance(found, tuple) and found[0] is relation):
-        found = (relation, tuple(map(is_pair_local, relation.conditions)))
-        layout.cache[key] = found
-    return cast("tuple[bool, ...]", found[1])
-
-
-def _relation_naive(
-    relation: Relation, arrays: SceneArrays, done: Mapping[str, BoolArray], before: BoolArray
-) -> BoolArray:
-    n = len(arrays.nodes)
-    truth = np.zeros((n, n), dtype=bool)
-    for a in range(n):
-        for b in range(n):
-            if a == b:
-                continue
-            if not (matches(relation.kinds[0], arrays.nodes[a]) and matches(relation.kinds[1], arrays.nodes[b])):
-                continue
-            measures = [(c.naive(arrays, done, a, b), c) for c in relation.conditions]
-            enter = all(m <= c.enter for m, c in measures)
-            stay = all(m <= c.exit for m, c in measures)
-            truth[a, b] = enter or (bool(before[a, b]) and stay)
-    return truth
