@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -47,7 +48,6 @@ class Candidates:
         rows: The rows that may be a (the block's rows).
         cols: The rows that may be b.
         distinct: Over the block, whether the row and the column are different nodes.
-        by_row: The pairs as Python ints, grouped by a: ``(a, (b, …))`` for each a with a pair.
         involved: Every row in a pair.
     """
 
@@ -56,8 +56,14 @@ class Candidates:
     rows: IntArray
     cols: IntArray
     distinct: BoolArray
-    by_row: tuple[tuple[int, tuple[int, ...]], ...]
     involved: frozenset[int]
+
+    @cached_property
+    def by_row(self) -> tuple[tuple[int, tuple[int, ...]], ...]:
+        """The pairs as Python ints, grouped by a: ``(a, (b, …))`` for each a with a pair (made when first read)."""
+        rows = self.rows.tolist()
+        cols = self.cols.tolist()
+        return tuple((a, tuple(b for b in cols if b != a)) for a in rows if len(cols) > (a in cols))
 
 
 def candidates(kinds: tuple[str, str], layout: Layout) -> Candidates:
@@ -72,12 +78,8 @@ def candidates(kinds: tuple[str, str], layout: Layout) -> Candidates:
     np.fill_diagonal(mask, False)
     ia, ib = np.nonzero(mask)
     rows, cols = np.nonzero(first)[0], np.nonzero(second)[0]
-    grouped: dict[int, list[int]] = {}
-    for a, b in zip(ia.tolist(), ib.tolist(), strict=True):
-        grouped.setdefault(a, []).append(b)
-    by_row = tuple((a, tuple(bs)) for a, bs in grouped.items())
     involved = frozenset(rows.tolist()) | frozenset(cols.tolist())
-    made = Candidates(ia, ib, rows, cols, np.asarray(rows[:, None] != cols[None, :]), by_row, involved)
+    made = Candidates(ia, ib, rows, cols, np.asarray(rows[:, None] != cols[None, :]), involved)
     layout.cache[key] = made
     return made
 
@@ -215,8 +217,7 @@ def _near_pairs(
     gap = gaps.get(relation.kinds)
     if gap is None:
         gap = gaps[relation.kinds] = _box_gap(arrays, found)
-    scale = float(max(np.abs(arrays.xy_low).max(), np.abs(arrays.xy_high).max()))
-    slack = 1e-9 + 1e-12 * scale  # rounding in the gap: never skip a pair that could hold
+    slack = 1e-9 + 1e-12 * arrays.xy_extent  # rounding in the gap: never skip a pair that could hold
     near = found.distinct.copy()
     for margin, upright in bounds:
         within = gap <= margin + slack
@@ -230,9 +231,9 @@ def _near_pairs(
 
 def _box_gap(arrays: SceneArrays, found: Candidates) -> FloatArray:
     """For each pair of the block, the larger of the x and y gaps between the two xy boxes (< 0: overlapping)."""
-    low, high = arrays.xy_low, arrays.xy_high
     rows, cols = found.rows, found.cols
-    low_r, low_c, high_r, high_c = low[rows], low[cols], high[rows], high[cols]
-    gap_x = np.maximum(low_r[:, None, 0], low_c[None, :, 0]) - np.minimum(high_r[:, None, 0], high_c[None, :, 0])
-    gap_y = np.maximum(low_r[:, None, 1], low_c[None, :, 1]) - np.minimum(high_r[:, None, 1], high_c[None, :, 1])
-    return np.asarray(np.maximum(gap_x, gap_y))
+    gaps = []
+    for low, high in ((arrays.low_x, arrays.high_x), (arrays.low_y, arrays.high_y)):
+        low_r, low_c, high_r, high_c = low.take(rows), low.take(cols), high.take(rows), high.take(cols)
+        gaps.append(np.maximum(low_r[:, None], low_c[None, :]) - np.minimum(high_r[:, None], high_c[None, :]))
+    return np.asarray(np.maximum(gaps[0], gaps[1]))

@@ -3,7 +3,9 @@
 The update function evaluates each spatial relation over the candidate node pairs at once, so the poses of
 the N nodes in the network are stacked into arrays: centre positions (N, 3), rotations (N, 3, 3), full
 sizes (N, 3) and the half extents of each node's world-axis-aligned bounding box (N, 3), from which the
-bottom, the top and the xy footprint of a node follow.
+bottom, the top, the xy box corners and the xy footprint of a node follow. The measures read them one
+column at a time (``x``, ``low_x``, …: contiguous (N,) arrays made once per update): gathering K pairs of one
+column is several times faster than gathering K row slices, and gives the same numbers.
 
 What does not change while the nodes stay the same — their order, index, sizes — is a :class:`Layout`, made
 once and carried from one update to the next. :meth:`SceneArrays.stack` then rebuilds only the rows of the
@@ -150,14 +152,45 @@ class SceneArrays:
         return np.asarray(np.prod(self.half[:, :2], axis=1))
 
     @cached_property
-    def xy_low(self) -> FloatArray:
-        """The low xy corner of each node's world-axis-aligned box, (N, 2)."""
-        return np.asarray(self.position[:, :2] - self.half[:, :2])
+    def x(self) -> FloatArray:
+        """X of each centre, (N,) contiguous: a gather of one column is several times faster than of a row slice."""
+        return np.ascontiguousarray(self.position[:, 0])
 
     @cached_property
-    def xy_high(self) -> FloatArray:
-        """The high xy corner of each node's world-axis-aligned box, (N, 2)."""
-        return np.asarray(self.position[:, :2] + self.half[:, :2])
+    def y(self) -> FloatArray:
+        """Y of each centre, (N,)."""
+        return np.ascontiguousarray(self.position[:, 1])
+
+    @cached_property
+    def z(self) -> FloatArray:
+        """Z of each centre, (N,)."""
+        return np.ascontiguousarray(self.position[:, 2])
+
+    @cached_property
+    def low_x(self) -> FloatArray:
+        """X of the low corner of each node's world-axis-aligned box, (N,)."""
+        return np.asarray(self.x - self.half[:, 0])
+
+    @cached_property
+    def low_y(self) -> FloatArray:
+        """Y of the low corner, (N,)."""
+        return np.asarray(self.y - self.half[:, 1])
+
+    @cached_property
+    def high_x(self) -> FloatArray:
+        """X of the high corner, (N,)."""
+        return np.asarray(self.x + self.half[:, 0])
+
+    @cached_property
+    def high_y(self) -> FloatArray:
+        """Y of the high corner, (N,)."""
+        return np.asarray(self.y + self.half[:, 1])
+
+    @cached_property
+    def xy_extent(self) -> float:
+        """The largest absolute x or y of any box corner (the scale of the rounding in a box gap)."""
+        corners = (self.low_x, self.low_y, self.high_x, self.high_y)
+        return float(max(np.abs(c).max(initial=0.0) for c in corners))
 
 
 def _rotations(q: FloatArray) -> FloatArray:

@@ -182,7 +182,9 @@ def _open_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
 
 
 def _distance_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
-    return np.asarray(np.linalg.norm(sa.position[ia] - sa.position[ib], axis=1))
+    x, y, z = sa.x, sa.y, sa.z  # one column at a time: a gather of a row slice is several times slower
+    dx, dy, dz = x.take(ia) - x.take(ib), y.take(ia) - y.take(ib), z.take(ia) - z.take(ib)
+    return np.asarray(np.sqrt(dx * dx + dy * dy + dz * dz))
 
 
 def _distance_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
@@ -204,7 +206,7 @@ def _held_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
 
 
 def _gap_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
-    return np.asarray(np.abs(sa.bottom[ia] - sa.top[ib]))
+    return np.asarray(np.abs(sa.bottom.take(ia) - sa.top.take(ib)))
 
 
 def _gap_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
@@ -213,11 +215,12 @@ def _gap_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
 
 
 def _no_overlap_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
-    low, high = sa.xy_low, sa.xy_high  # position -/+ half, as in the per-pair twin
-    side = np.minimum(high[ia], high[ib]) - np.maximum(low[ia], low[ib])
-    inter = np.maximum(side[:, 0], 0.0) * np.maximum(side[:, 1], 0.0)
+    low_x, low_y, high_x, high_y = sa.low_x, sa.low_y, sa.high_x, sa.high_y  # position -/+ half, as in the twin
+    side_x = np.minimum(high_x.take(ia), high_x.take(ib)) - np.maximum(low_x.take(ia), low_x.take(ib))
+    side_y = np.minimum(high_y.take(ia), high_y.take(ib)) - np.maximum(low_y.take(ia), low_y.take(ib))
+    inter = np.maximum(side_x, 0.0) * np.maximum(side_y, 0.0)
     footprint = sa.footprint
-    area = 4.0 * np.minimum(footprint[ia], footprint[ib])
+    area = 4.0 * np.minimum(footprint.take(ia), footprint.take(ib))
     fraction = np.divide(inter, area, out=np.zeros_like(inter), where=area > 0)
     return np.asarray(1.0 - fraction)
 
@@ -241,10 +244,13 @@ def _above_table_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
 
 
 def _outside_spot_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
-    offset = sa.position[ia] - sa.position[ib]
-    in_spot = np.einsum("nji,nj->ni", sa.rotation[ib], offset)  # R^T (p_o - p_s)
-    excess = np.clip(np.abs(in_spot[:, :2]) - sa.size[ib, :2] / 2.0, 0.0, None)
-    return np.asarray(np.linalg.norm(excess, axis=1))
+    x, y, z, r = sa.x, sa.y, sa.z, sa.rotation
+    dx, dy, dz = x.take(ia) - x.take(ib), y.take(ia) - y.take(ib), z.take(ia) - z.take(ib)
+    in_x = r[ib, 0, 0] * dx + r[ib, 1, 0] * dy + r[ib, 2, 0] * dz  # R^T (p_o - p_s), its x and y
+    in_y = r[ib, 0, 1] * dx + r[ib, 1, 1] * dy + r[ib, 2, 1] * dz
+    excess_x = np.maximum(np.abs(in_x) - sa.size[ib, 0] / 2.0, 0.0)
+    excess_y = np.maximum(np.abs(in_y) - sa.size[ib, 1] / 2.0, 0.0)
+    return np.asarray(np.sqrt(excess_x * excess_x + excess_y * excess_y))
 
 
 def _outside_spot_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
@@ -257,7 +263,9 @@ def _outside_spot_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:
 
 
 def _xy_distance_v(sa: SceneArrays, done: Done, ia: IntArray, ib: IntArray) -> FloatArray:
-    return np.asarray(np.linalg.norm(sa.position[ia, :2] - sa.position[ib, :2], axis=1))
+    x, y = sa.x, sa.y
+    dx, dy = x.take(ia) - x.take(ib), y.take(ia) - y.take(ib)
+    return np.asarray(np.sqrt(dx * dx + dy * dy))
 
 
 def _xy_distance_n(sr: SceneRows, done: PairDone, a: int, b: int) -> float:

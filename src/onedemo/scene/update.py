@@ -173,7 +173,7 @@ def update(
     if previous is not None and _same_nodes(previous, observation, header):
         layout, node_map = previous.layout, previous.node_map
         poses = dict(previous.poses)
-        poses.update(observation.poses)
+        poses.update(observation.poses.items())
     else:
         merged = dict(header.fixed_poses)
         merged.update(network.poses)
@@ -284,11 +284,11 @@ def _is_still(
 
 def _same_nodes(previous: Grounding, observation: Observation, header: Header) -> bool:
     """Whether the network keeps the previous update's nodes: same header, nothing newly seen."""
-    index = previous.layout.index
+    index = previous.layout.index.keys()
     return (
         previous.header_nodes is header.nodes
-        and all(name in index for name in observation.poses)
-        and all(name in index for name in header.fixed_poses)
+        and index >= observation.poses.keys()
+        and index >= header.fixed_poses.keys()
     )
 
 
