@@ -10,8 +10,8 @@ column is several times faster than gathering K row slices, and gives the same n
 What does not change while the nodes stay the same — their order, index, sizes — is a :class:`Layout`, made
 once and carried from one update to the next. :meth:`SceneArrays.stack` then rebuilds only the rows of the
 poses that changed: a pose that is the very object of the previous update keeps its row, a few changed ones
-are written one by one, many are converted all at once. Every row holds exactly the numbers
-:meth:`SceneArrays.build` gives (the same floating-point operations in the same order).
+are written one by one, many are converted all at once. Every row holds exactly the numbers a stack from
+scratch gives (the same floating-point operations in the same order).
 """
 
 from __future__ import annotations
@@ -80,23 +80,6 @@ class SceneArrays:
     gripper_closed: bool
 
     @classmethod
-    def build(
-        cls, nodes: Sequence[Node], poses: Mapping[str, Pose], table_z: float, gripper_closed: bool
-    ) -> SceneArrays:
-        """Stacks the geometry of ``nodes`` (each must have a pose)."""
-        n = len(nodes)
-        position = np.zeros((n, 3))
-        rotation = np.zeros((n, 3, 3))
-        size = np.zeros((n, 3))
-        for i, node in enumerate(nodes):
-            pose = poses[node.name]
-            position[i] = pose.position
-            rotation[i] = pose.rotation()
-            size[i] = node.size_m
-        half = np.einsum("nij,nj->ni", np.abs(rotation), size / 2.0)
-        return cls(tuple(nodes), position, rotation, size, half, table_z, gripper_closed)
-
-    @classmethod
     def stack(
         cls,
         layout: Layout,
@@ -116,7 +99,7 @@ class SceneArrays:
                 changed since, if any.
 
         Returns:
-            The same arrays as :meth:`build`.
+            The same arrays as a stack with no ``previous``.
         """
         n = len(layout.nodes)
         if previous is None:
