@@ -243,8 +243,8 @@ class _Checker:
         if self.on_step is not None and self.cell is not None:
             self.on_step(self.cell, number)
         if self.monitor is not None:
-            self._before_monitored(number, step, args)
-        failed = self._check(step, effects=False)
+            self._before_monitored(number, step, args)  # it has just looked: nothing moved since
+        failed = self._check(step, effects=False, looked=self.monitor is not None)
         if failed:
             if self.monitor is not None:
                 self._deviate(number, step, self.monitor.failed("before", failed))
@@ -315,9 +315,18 @@ class _Checker:
         start = previous if previous is not None else initial_network(self.driver.header)
         return update(start, self.driver.observe(), self.driver.header, self.predicates)
 
-    def _check(self, step: StepBinding, effects: bool) -> tuple[FailedFact, ...]:
-        """The step's preconditions (before it) or effects (after it) that the live network does not show."""
-        self.network = self.monitor.look() if self.monitor is not None else self._ground(self.network)
+    def _check(self, step: StepBinding, effects: bool, looked: bool = False) -> tuple[FailedFact, ...]:
+        """The step's preconditions (before it) or effects (after it) that the live network does not show.
+
+        Args:
+            step: The step.
+            effects: Its effects, else its preconditions.
+            looked: The monitor has just grounded the scene, and nothing has moved since: its network is taken.
+        """
+        if looked and self.monitor is not None:
+            self.network = self.monitor.network
+        else:
+            self.network = self.monitor.look() if self.monitor is not None else self._ground(self.network)
         state = facts_of(self.network.facts)
         failed = step.grounded.unmet_effects(state) if effects else step.grounded.missing(state)
         return tuple(FailedFact(f.atom.pddl(), not f.negated, f.negated) for f in failed)
