@@ -235,9 +235,10 @@ class Session:
     def _facts(self) -> list[list[str]]:
         return [[f.label, *f.nodes] for f in sorted(self.network.facts, key=lambda f: (f.label, f.nodes))]
 
-    def _state_doc(self) -> dict[str, Any]:
+    def _state_doc(self, observation: Observation | None = None) -> dict[str, Any]:
+        seen = observation if observation is not None else self.cell.observation()
         gripper = self.cell.gripper_pose()
-        poses = {n: p.to_list() for n, p in self.cell.scene().observation.poses.items()}
+        poses = {n: p.to_list() for n, p in seen.poses.items()}
         poses.update({n: p.to_list() for n, p in self.header.fixed_poses.items()})
         return {
             "t_s": round(self.cell.t_s, 6),
@@ -251,7 +252,7 @@ class Session:
         }
 
     def _live_doc(self, observation: Observation) -> dict[str, Any]:
-        doc = self._state_doc()
+        doc = self._state_doc(observation)
         doc["wall_ms"] = time.time() * 1000.0
         doc["segment"] = self._segment.waypoints if self._segment is not None else []
         doc["nodes"] = {n.name: {"kind": n.kind, "class": n.cls, "size": list(n.size_m)} for n in self.header.nodes}
