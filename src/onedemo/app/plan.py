@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from onedemo.codegen.cell import CellConfig, CellError, load_cell
-from onedemo.codegen.program import format_drl_program, program_from_plan, transit_height
+from onedemo.codegen.program import Program, format_drl_program, program_from_plan, transit_height
 from onedemo.codegen.urscript import format_urscript_program
 from onedemo.errors import InputError, LibraryError
 from onedemo.jsonfile import dumps, read_json, read_text, write_atomic
@@ -32,6 +32,7 @@ from onedemo.planning.session import DEFAULT_TIMEOUT_S, PlanReport, plan_scenes
 from onedemo.planning.task import Step
 from onedemo.scene.files import Scene, format_scene, read_scene
 from onedemo.scene.model import OBJECT
+from onedemo.scene.network import SemanticNetwork
 from onedemo.scene.predicates import default_predicates
 from onedemo.sim.program_check import check_programs
 from onedemo.skill.model import Skill
@@ -137,6 +138,19 @@ def plan_library_into_folder(
     return PlanOutcome(report, Path(out), tuple(written))
 
 
+def plan_program(report: PlanReport, scene: SemanticNetwork, cell: CellConfig | None) -> Program:
+    """The robot program of a solved plan from ``scene``'s poses, travelling above its tallest object.
+
+    Args:
+        report: A solved planning report.
+        scene: The scene the plan starts from (the init scene, or the live scene a recovery replanned from).
+        cell: The robot cell (the built-in one when ``None``).
+    """
+    heights = [node.size_m[2] for node in scene.nodes.values() if node.kind == OBJECT]
+    transit = transit_height(heights, scene.table_z)
+    return program_from_plan(report.result.steps, report.assembly.skills, scene.poses, transit, cell=cell)
+
+
 def render_plan_folder(
     report: PlanReport,
     init: Scene,
@@ -180,10 +194,8 @@ def render_plan_folder(
         files["diagnosis.txt"] = "\n".join(lines) + "\n"
         return files
     steps = report.result.steps
-    heights = [node.size_m[2] for node in report.init.nodes.values() if node.kind == OBJECT]
-    transit = transit_height(heights, report.init.table_z)
     config = cell.config if cell is not None else None
-    program = program_from_plan(steps, report.assembly.skills, report.init.poses, transit, cell=config)
+    program = plan_program(report, report.init, config)
     files["plan.txt"] = "".join(step.pddl() + "\n" for step in steps)
     files["plan.json"] = dumps(plan_json(report))
     files["program.drl"] = format_drl_program(program)

@@ -37,8 +37,9 @@ from typing import Any
 
 import numpy as np
 
+from onedemo.app.plan import plan_program
 from onedemo.codegen.cell import CellConfig
-from onedemo.codegen.program import format_drl_program, program_from_plan, transit_height
+from onedemo.codegen.program import format_drl_program
 from onedemo.planning.assembly import assemble
 from onedemo.planning.grounding import apply, ground_step
 from onedemo.planning.planners import DEFAULT_PLANNER
@@ -339,11 +340,8 @@ def replan(
 
 def regenerate(planned: PlanReport, network: SemanticNetwork, cell: CellConfig) -> tuple[Program, list[StepBinding]]:
     """The rest of the program from the observed poses: DRL text checked by the parser, and its steps' contracts."""
-    heights = [node.size_m[2] for node in network.nodes.values() if node.kind == OBJECT]
-    transit = transit_height(heights, network.table_z)
     steps = planned.result.steps
-    program = program_from_plan(steps, planned.assembly.skills, network.poses, transit, cell=cell)
-    text = format_drl_program(program)
+    text = format_drl_program(plan_program(planned, network, cell))
     bindings = [StepBinding(planned.task.domain.action(s.skill), s.original_args) for s in steps]
     return parse_program(text, "<recovery>"), bindings
 
