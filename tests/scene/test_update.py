@@ -285,3 +285,24 @@ def test_new_nodes_keep_the_facts_of_the_others_through_the_update() -> None:
     net = observe(header, {"g": at(0.4, 0, 0.055), "b": at(0.4, 0.2, 0.025)}, closed=True, network=net)
     assert net.holds("is_holding", "g", "a")  # within exit, held before: the matrix moved to the new layout
     assert net.holds("is_occupying_spot", "b", "s2")
+
+
+def test_odd_thresholds_give_every_evaluator_the_naive_facts() -> None:
+    rng = np.random.default_rng(17)
+    odd = (
+        default_predicates(close_to=True)
+        .with_thresholds("is_holding", 1, enter=0.05, exit=0.01)  # exit below enter: entering alone decides
+        .with_thresholds("is_stacked_on", 1, enter=0.0, exit=0.0)
+        .with_thresholds("is_close_to", 0, enter=float("nan"), exit=float("nan"))  # never holds, never pruned
+    )
+    for trial in range(10):
+        header, poses = random_scene(rng, int(rng.integers(2, 10)))
+        frames = [
+            Observation(
+                k / 30,
+                FrozenMap({n: p.translated(*rng.normal(0, 0.01, 3)) for n, p in poses.items()}),
+                bool(k % 2),
+            )
+            for k in range(4)
+        ]
+        run_all(header, frames, odd, trial)
