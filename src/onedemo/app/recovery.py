@@ -51,9 +51,6 @@ from onedemo.scene.model import OBJECT
 from onedemo.scene.network import SemanticNetwork, Triplet
 from onedemo.scene.predicates import (
     GRIPPER_EMPTY,
-    HOLDING,
-    OCCUPYING_SPOT,
-    STACKED_ON,
     PredicateSet,
     default_predicates,
 )
@@ -61,8 +58,8 @@ from onedemo.sim.cell import Cell
 from onedemo.sim.contract import StepBinding
 from onedemo.sim.executor import Disturbance, ExecutionReport, ExecutorConfig, StepReport, execute
 from onedemo.sim.lowering import parse_program
+from onedemo.sim.monitor import supported
 from onedemo.sim.program_form import Program
-from onedemo.sim.protocol import MujocoDriver
 from onedemo.skill.model import Skill
 
 DEFAULT_ATTEMPTS = 3
@@ -228,8 +225,8 @@ def run_recovering(
             words = f"{seen.words}; {person}"
             recoveries.append(_entry(seen, t_seen, words, (), "no plan", time.perf_counter() - started, lines))
             break
-        _release_if_empty(cell, network, config)
-        network = cell.network(network, predicates)
+        if _release_if_empty(cell, network, config.settle_s):
+            network = cell.network(network, predicates)
         current, bindings = regenerate(planned, network, config.cell)
         first += report.completed
         told = " ".join(s.pddl() for s in bindings) or "nothing: the goal holds"
@@ -250,8 +247,8 @@ def run_recovering(
         last.network,
         last.deviation,
     )
-    unmet = _unmet(goal, last.network)
-    remembered = _remembered(goal, last.network, last.final, predicates) if last.ok and not unmet else ()
+    if not (last.ok and not unmet):  # the loop left unmet and remembered for the last program's network
+        remembered = ()
     reached = last.ok and not unmet and not remembered
     unmet += tuple(f"{fact} (only by memory)" for fact, _ in remembered)
     if not reached and person is None:
@@ -348,12 +345,9 @@ def regenerate(planned: PlanReport, network: SemanticNetwork, cell: CellConfig) 
 
 def person_must(network: SemanticNetwork, planned: PlanReport) -> str:
     """What a person must do when no plan exists: the objects no skill can reach, else the diagnosis."""
-    gripper = next(n for n, node in network.nodes.items() if node.kind == "gripper")
     stranded = []
     for name, node in sorted(network.nodes.items()):
-        if node.kind != OBJECT or network.holds(HOLDING, gripper, name) or name not in network.poses:
-            continue
-        if any(t.label in (STACKED_ON, OCCUPYING_SPOT) and t.nodes[0] == name for t in network.facts):
+        if node.kind != OBJECT or name not in network.poses or supported(network, name):
             continue
         x, y, z = network.poses[name].position
         where = "fell off the table" if z < network.table_z else "stands on no spot and on no other object"
@@ -453,10 +447,10 @@ def _unmet(goal: GoalLiterals, network: SemanticNetwork) -> tuple[str, ...]:
     return tuple((str(fact) if value else f"(not {fact})") for fact, value in goal if (fact in network.facts) != value)
 
 
-def _release_if_empty(cell: Cell, network: SemanticNetwork, config: ExecutorConfig) -> None:
-    """A closed gripper that holds nothing is opened before the new program (its skills start open)."""
-    gripper = next(n for n, node in network.nodes.items() if node.kind == "gripper")
-    if network.gripper_closed and network.holds(GRIPPER_EMPTY, gripper):
-        driver = MujocoDriver(cell)
-        driver.grip(False)
-        driver.wait(config.settle_s)
+def _release_if_empty(cell: Cell, network: SemanticNetwork, settle_s: float) -> bool:
+    """Opens a closed gripper that holds nothing before the new program (its skills start open): whether it did."""
+    if not (network.gripper_closed and network.holds(GRIPPER_EMPTY, cell.header.gripper.name)):
+        return False
+    cell.open_gripper()
+    cell.wait(settle_s)
+    return True

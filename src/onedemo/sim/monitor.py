@@ -126,7 +126,7 @@ class Monitor:
         self.held: str | None = None
         self.look()
         self.reference = self.network
-        self.held = next((o for o in self._objects if self.network.holds(HOLDING, self.gripper, o)), None)
+        self.held = self._holding()
         self.step = 0
         self.step_pddl = ""
 
@@ -134,8 +134,12 @@ class Monitor:
         """Grounds the network from a new observation, with hysteresis against the last one."""
         self.network = update(self.network, self.driver.observe(), self.driver.header, self.predicates)
         if self._grasping and self.held is None:
-            self.held = next((o for o in self._objects if self.network.holds(HOLDING, self.gripper, o)), None)
+            self.held = self._holding()
         return self.network
+
+    def _holding(self) -> str | None:
+        """The object the live network says the gripper holds, if any."""
+        return next((o for o in self._objects if self.network.holds(HOLDING, self.gripper, o)), None)
 
     def mark(self) -> None:
         """The current network becomes the reference: nothing may change until the next step begins."""
@@ -241,7 +245,7 @@ def classify_facts(facts: Sequence[FailedFact], network: SemanticNetwork) -> str
     gained = {_args(f.fact)[0] for f in facts if _label(f.fact) in SUPPORT and f.found and not f.expected}
     if any(_label(f.fact) == HOLDING and f.expected and not f.found for f in facts) and not lost:
         return "slip"
-    unsupported = {o for o in lost_stacking if not _supported(network, o)}
+    unsupported = {o for o in lost_stacking if not supported(network, o)}
     if unsupported or (len(lost | gained) > 1 and lost_stacking):
         return "topple"
     if lost or gained:
@@ -249,7 +253,8 @@ def classify_facts(facts: Sequence[FailedFact], network: SemanticNetwork) -> str
     return "deviation"
 
 
-def _supported(network: SemanticNetwork, obj: str) -> bool:
+def supported(network: SemanticNetwork, obj: str) -> bool:
+    """Whether ``obj`` stands on a spot or another object, or is held."""
     return any(t.label in SUPPORT and t.nodes[0] == obj for t in network.facts) or any(
         t.label == HOLDING and t.nodes[1] == obj for t in network.facts
     )
