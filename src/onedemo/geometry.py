@@ -59,14 +59,22 @@ class Pose:
         return [*self.position, *self.quaternion]
 
     def rotation(self) -> FloatArray:
-        """The 3x3 rotation matrix (of the unit quaternion, written out: this is on the hot path of h)."""
+        """The 3x3 rotation matrix of the unit quaternion."""
+        return np.array(self.rotation_rows(), dtype=float).reshape(3, 3)
+
+    def rotation_rows(self) -> tuple[float, float, float, float, float, float, float, float, float]:
+        """The rotation matrix as nine floats, row-major (written out: this is on the hot path of h)."""
         x, y, z, w = self.quaternion
-        return np.array(
-            [
-                [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-            ]
+        return (
+            1 - 2 * (y * y + z * z),
+            2 * (x * y - z * w),
+            2 * (x * z + y * w),
+            2 * (x * y + z * w),
+            1 - 2 * (x * x + z * z),
+            2 * (y * z - x * w),
+            2 * (x * z - y * w),
+            2 * (y * z + x * w),
+            1 - 2 * (x * x + y * y),
         )
 
     def matrix(self) -> FloatArray:

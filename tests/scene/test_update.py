@@ -3,7 +3,8 @@ import pytest
 
 from onedemo.frozen import FrozenMap
 from onedemo.geometry import TOOL_DOWN, Pose
-from onedemo.scene.geometry_arrays import SceneArrays
+from onedemo.scene.geometry_arrays import Layout, SceneArrays
+from onedemo.scene.geometry_rows import SceneRows
 from onedemo.scene.model import Header, Node, Observation
 from onedemo.scene.network import SemanticNetwork, Triplet
 from onedemo.scene.predicates import PredicateSet, custom_relation, default_predicates
@@ -306,3 +307,17 @@ def test_odd_thresholds_give_every_evaluator_the_naive_facts() -> None:
             for k in range(4)
         ]
         run_all(header, frames, odd, trial)
+
+
+def test_both_geometries_hold_the_same_numbers_to_the_last_bit() -> None:
+    """The vectorised and per-pair measures read the same geometry, so a fact at a threshold cannot differ."""
+    rng = np.random.default_rng(18)
+    for _ in range(50):
+        header, poses = random_scene(rng, int(rng.integers(2, 30)))
+        layout = Layout.of(header.nodes)
+        pose_list = [poses[node.name] for node in header.nodes]
+        arrays = SceneArrays.stack(layout, pose_list, 0.0, False)
+        rows = SceneRows.stack(layout, pose_list, 0.0, False).rows
+        assert [[r.x, r.y, r.z] for r in rows] == arrays.position.tolist()
+        assert [list(r.rotation) for r in rows] == arrays.rotation.reshape(-1, 9).tolist()
+        assert [[r.hx, r.hy, r.hz] for r in rows] == arrays.half.tolist()

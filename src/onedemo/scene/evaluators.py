@@ -98,6 +98,8 @@ class Prepared:
         local: Which of its conditions are pair-local (:func:`onedemo.scene.predicates.is_pair_local`).
         of_a: The per-pair tests of the conditions that read only a.
         of_pair: The per-pair tests of the other conditions.
+        bounds: The finite reach of each spatial condition (:func:`onedemo.scene.predicates.reach`), none when
+            the candidates are too few for the box-gap test to pay.
     """
 
     relation: Relation
@@ -105,6 +107,7 @@ class Prepared:
     local: tuple[bool, ...]
     of_a: tuple[Test, ...]
     of_pair: tuple[Test, ...]
+    bounds: tuple[tuple[float, bool], ...]
 
 
 def prepared(relation: Relation, layout: Layout) -> Prepared:
@@ -114,12 +117,15 @@ def prepared(relation: Relation, layout: Layout) -> Prepared:
     if isinstance(found, Prepared) and found.relation is relation:
         return found
     conditions = relation.conditions
+    found = candidates(relation.kinds, layout)
+    bounds = tuple(bound for bound in map(reach, conditions) if bound[0] < math.inf)
     made = Prepared(
         relation,
-        candidates(relation.kinds, layout),
+        found,
         tuple(map(is_pair_local, conditions)),
         tuple((c.naive, c.enter, c.exit) for c in conditions if reads_only_a(c)),
         tuple((c.naive, c.enter, c.exit) for c in conditions if not reads_only_a(c)),
+        bounds if len(found.ia) > PRUNE_FROM else (),
     )
     layout.cache[key] = made
     return made
@@ -210,16 +216,16 @@ def _near_pairs(
     ready: Prepared, arrays: SceneArrays, gaps: dict[tuple[str, str], FloatArray]
 ) -> tuple[IntArray, IntArray]:
     """The candidate pairs of the relation that are near enough for its spatial conditions."""
-    relation, found = ready.relation, ready.found
-    bounds = [bound for bound in map(reach, relation.conditions) if bound[0] < math.inf]
-    if not bounds or len(found.ia) <= PRUNE_FROM:
+    found = ready.found
+    if not ready.bounds:
         return found.ia, found.ib
-    gap = gaps.get(relation.kinds)
+    kinds = ready.relation.kinds
+    gap = gaps.get(kinds)
     if gap is None:
-        gap = gaps[relation.kinds] = _box_gap(arrays, found)
+        gap = gaps[kinds] = _box_gap(arrays, found)
     slack = 1e-9 + 1e-12 * arrays.xy_extent  # rounding in the gap: never skip a pair that could hold
     near = found.distinct.copy()
-    for margin, upright in bounds:
+    for margin, upright in ready.bounds:
         within = gap <= margin + slack
         if upright:
             rotation = arrays.rotation[found.cols]

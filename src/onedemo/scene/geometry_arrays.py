@@ -116,7 +116,7 @@ class SceneArrays:
             for i in changed:
                 position[i] = poses[i].position
                 rotation[i] = poses[i].rotation()
-        half = np.einsum("nij,nj->ni", np.abs(rotation), layout.size / 2.0)
+        half = _half(rotation, layout.size)
         return cls(layout.nodes, position, rotation, layout.size, half, table_z, gripper_closed)
 
     @cached_property
@@ -174,6 +174,20 @@ class SceneArrays:
         """The largest absolute x or y of any box corner (the scale of the rounding in a box gap)."""
         corners = (self.low_x, self.low_y, self.high_x, self.high_y)
         return float(max(np.abs(c).max(initial=0.0) for c in corners))
+
+
+def _half(rotation: FloatArray, size: FloatArray) -> FloatArray:
+    """Half extents of each node's world-axis-aligned box: ``Σ_j |R_ij| size_j / 2``, summed over j left to right.
+
+    The order of the sum is the one of :class:`~onedemo.scene.geometry_rows.Row` (``einsum`` adds the terms in
+    another order, which may differ in the last bit and so flip a fact at a threshold between the evaluators).
+    """
+    magnitude, half_size = np.abs(rotation), size / 2.0
+    return np.asarray(
+        magnitude[:, :, 0] * half_size[:, None, 0]
+        + magnitude[:, :, 1] * half_size[:, None, 1]
+        + magnitude[:, :, 2] * half_size[:, None, 2]
+    )
 
 
 def _rotations(q: FloatArray) -> FloatArray:

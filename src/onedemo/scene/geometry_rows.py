@@ -1,9 +1,9 @@
 """Node geometry as plain Python floats, one row per node: the input of the per-pair measures.
 
 In a cell of a few nodes a numpy call costs more than the arithmetic it does, so the per-pair evaluator
-reads the geometry as Python floats: for each node its centre, its rotation (row-major, of the unit
-quaternion, term for term as :meth:`onedemo.geometry.Pose.rotation`), its full size and the half extents of its
-world-axis-aligned bounding box, ``half_i = Σ_j |R_ij| size_j / 2`` summed in the order of the numpy arrays,
+reads the geometry as Python floats: for each node its centre, its rotation (row-major,
+:meth:`onedemo.geometry.Pose.rotation_rows`), its full size and the half extents of its
+world-axis-aligned bounding box, ``half_i = Σ_j |R_ij| size_j / 2`` summed over j left to right as the numpy arrays are,
 with the bottom, top, xy corners and footprint that follow. A node whose pose is the very object of the
 previous update keeps its row.
 """
@@ -50,18 +50,7 @@ class Row(NamedTuple):
     def of(cls, pose: Pose, size: tuple[float, float, float]) -> Row:
         """The row of a node of ``size`` at ``pose``."""
         x, y, z = pose.position
-        qx, qy, qz, qw = pose.quaternion
-        r = (
-            1 - 2 * (qy * qy + qz * qz),
-            2 * (qx * qy - qz * qw),
-            2 * (qx * qz + qy * qw),
-            2 * (qx * qy + qz * qw),
-            1 - 2 * (qx * qx + qz * qz),
-            2 * (qy * qz - qx * qw),
-            2 * (qx * qz - qy * qw),
-            2 * (qy * qz + qx * qw),
-            1 - 2 * (qx * qx + qy * qy),
-        )
+        r = pose.rotation_rows()
         sx, sy, sz = size[0] / 2.0, size[1] / 2.0, size[2] / 2.0
         return cls(
             x,
@@ -100,18 +89,26 @@ class SceneRows:
         poses: Sequence[Pose],
         table_z: float,
         gripper_closed: bool,
-        previous: SceneRows | None = None,
+        previous: tuple[SceneRows, Sequence[int]] | None = None,
     ) -> SceneRows:
-        """The rows of ``poses`` (one per node of ``layout``), reusing the rows of ``previous`` for unchanged poses."""
+        """The rows of ``poses`` (one per node of ``layout``, in its order).
+
+        Args:
+            layout: The nodes.
+            poses: The pose of each node, in layout order.
+            table_z: Height of the table top.
+            gripper_closed: The gripper state.
+            previous: The rows of the previous update over the same layout and the rows whose pose changed
+                since, if any: only those are made anew.
+        """
         sizes = _sizes(layout)
-        if previous is not None and previous.layout is layout:
-            rows = tuple(
-                row if pose is then else Row.of(pose, size)
-                for pose, then, row, size in zip(poses, previous.poses, previous.rows, sizes, strict=True)
-            )
+        if previous is None:
+            rows = [Row.of(pose, size) for pose, size in zip(poses, sizes, strict=True)]
         else:
-            rows = tuple(Row.of(pose, size) for pose, size in zip(poses, sizes, strict=True))
-        return cls(layout, tuple(poses), rows, table_z, gripper_closed)
+            rows = list(previous[0].rows)
+            for i in previous[1]:
+                rows[i] = Row.of(poses[i], sizes[i])
+        return cls(layout, tuple(poses), tuple(rows), table_z, gripper_closed)
 
     @property
     def nodes(self) -> tuple[Node, ...]:

@@ -60,8 +60,6 @@ class Grounding:
         layout: The nodes in array order.
         node_map: The network's nodes, by name.
         poses: The network's poses, by name, in layout order.
-        table_z: Height of the table top.
-        gripper_closed: The gripper state.
         geometry: The stacked geometry (numpy arrays or rows of floats, as the evaluator read it).
         truth: Each relation's truth, in evaluation order.
         predicates: The predicate set.
@@ -72,10 +70,8 @@ class Grounding:
     layout: Layout
     node_map: FrozenMap[str, Node]
     poses: dict[str, Pose]
-    table_z: float
-    gripper_closed: bool
     geometry: SceneArrays | SceneRows
-    truth: dict[str, Truth]
+    truth: Mapping[str, Truth]
     predicates: PredicateSet
     before: Mapping[str, Truth]
 
@@ -87,6 +83,15 @@ class Grounding:
     def is_settled(self) -> bool:
         """Whether this update changed no relation: then the same geometry would give the same facts again."""
         return all(self.kept(name) for name in self.truth)
+
+    def reads_as(self, gripper_closed: bool, table_z: float, predicates: PredicateSet) -> bool:
+        """Whether an update with this gripper state, table and predicate set reads what this one read."""
+        geometry = self.geometry
+        return (
+            geometry.gripper_closed == gripper_closed
+            and geometry.table_z == table_z
+            and (self.predicates is predicates or self.predicates == predicates)
+        )
 
     def kept(self, name: str) -> bool:
         """Whether relation ``name`` came out of this update as it went in."""
@@ -166,7 +171,7 @@ def update(
     predicates = predicates or _DEFAULTS
     source = fact_source(network)
     previous = source if isinstance(source, Grounding) and evaluator != "naive" else None
-    if previous is not None and _is_still(previous, network, observation, header, predicates):
+    if previous is not None and _is_still(previous, observation, header, predicates):
         return SemanticNetwork(
             observation.t_s, network.table_z, network.nodes, network.poses, network.gripper_closed, previous
         )
@@ -184,28 +189,15 @@ def update(
     pose_list = list(poses.values())
     if evaluator == "auto":
         evaluator = "pairs" if len(pose_list) <= PAIRS_UP_TO else "vector"
-    changed: frozenset[int] | None = None
-    if previous is not None and previous.layout is layout:
-        then = list(previous.poses.values())
-        changed = frozenset(i for i, pose in enumerate(pose_list) if pose is not then[i])
-    geometry = _geometry(evaluator, layout, pose_list, header.table_z, observation.gripper_closed, previous, changed)
+    reused = previous if previous is not None and previous.layout is layout else None
+    changed = _changed(pose_list, reused) if reused is not None else None
+    geometry = _geometry(evaluator, layout, pose_list, header.table_z, observation.gripper_closed, reused, changed)
     before = _Before(layout, network, previous)
     unchanged = None
-    if previous is not None and changed is not None:
-        unchanged = _Unchanged(previous, changed, observation, header, predicates)
+    if reused is not None and changed is not None:
+        unchanged = _Unchanged(reused, changed, observation, header, predicates)
     truth = _ground(layout, geometry, before, predicates, unchanged, evaluator == "naive")
-    grounding = Grounding(
-        header.nodes,
-        layout,
-        node_map,
-        poses,
-        header.table_z,
-        observation.gripper_closed,
-        geometry,
-        truth,
-        predicates,
-        before.used,
-    )
+    grounding = Grounding(header.nodes, layout, node_map, poses, geometry, truth, predicates, before.used)
     return SemanticNetwork(
         t_s=observation.t_s,
         table_z=header.table_z,
@@ -216,29 +208,10 @@ def update(
     )
 
 
-def ground(
-    nodes: list[Node],
-    poses: Mapping[str, Pose],
-    table_z: float,
-    gripper_closed: bool,
-    previous: Iterable[Triplet],
-    predicates: PredicateSet,
-    evaluator: Evaluator = "auto",
-) -> frozenset[Triplet]:
-    """Grounds Π for the given geometry, with hysteresis against the ``previous`` triplets."""
-    layout = Layout.of(nodes)
-    pose_list = [poses[node.name] for node in nodes]
-    if evaluator == "auto":
-        evaluator = "pairs" if len(nodes) <= PAIRS_UP_TO else "vector"
-    geometry = _geometry(evaluator, layout, pose_list, table_z, gripper_closed, None, None)
-    before = _Before(layout, SemanticNetwork(facts=frozenset(previous)), None)
-    truth = _ground(layout, geometry, before, predicates, None, evaluator == "naive")
-    poses_of = {node.name: poses[node.name] for node in nodes}
-    node_map = FrozenMap({node.name: node for node in nodes})
-    grounding = Grounding(
-        tuple(nodes), layout, node_map, poses_of, table_z, gripper_closed, geometry, truth, predicates, before.used
-    )
-    return grounding.triplets()
+def _changed(poses: list[Pose], previous: Grounding) -> tuple[int, ...]:
+    """The rows whose pose is not the very object of the previous update (same layout)."""
+    then = list(previous.poses.values())
+    return tuple(i for i, pose in enumerate(poses) if pose is not then[i])
 
 
 def _geometry(
@@ -248,21 +221,18 @@ def _geometry(
     table_z: float,
     gripper_closed: bool,
     previous: Grounding | None,
-    changed: frozenset[int] | None,
+    changed: tuple[int, ...] | None,
 ) -> SceneArrays | SceneRows:
-    """The geometry the evaluator reads, reusing the previous update's for the poses that did not change."""
-    then = previous.geometry if previous is not None and changed is not None else None
+    """The geometry the evaluator reads, reusing the previous update's (same layout) for the unchanged poses."""
+    then = previous.geometry if previous is not None else None
     if evaluator == "vector":
-        if isinstance(then, SceneArrays):
-            return SceneArrays.stack(layout, poses, table_z, gripper_closed, (then, sorted(changed or ())))
-        return SceneArrays.stack(layout, poses, table_z, gripper_closed)
-    reuse = then if isinstance(then, SceneRows) and evaluator == "pairs" else None
-    return SceneRows.stack(layout, poses, table_z, gripper_closed, reuse)
+        arrays = (then, changed) if isinstance(then, SceneArrays) and changed is not None else None
+        return SceneArrays.stack(layout, poses, table_z, gripper_closed, arrays)
+    rows = (then, changed) if isinstance(then, SceneRows) and changed is not None else None
+    return SceneRows.stack(layout, poses, table_z, gripper_closed, rows)
 
 
-def _is_still(
-    previous: Grounding, network: SemanticNetwork, observation: Observation, header: Header, predicates: PredicateSet
-) -> bool:
+def _is_still(previous: Grounding, observation: Observation, header: Header, predicates: PredicateSet) -> bool:
     """Whether y_k changes nothing h reads and G_k is settled, so that Π_{k+1} = Π_k.
 
     Nothing changes when every observed pose is the very pose object the network holds, the gripper state,
@@ -270,14 +240,10 @@ def _is_still(
     The measures are functions of the geometry, so the same input gives the same facts.
     """
     poses = previous.poses
-    observed = observation.poses
     return (
-        observation.gripper_closed == network.gripper_closed
-        and previous.header_nodes is header.nodes
-        and previous.table_z == header.table_z
-        and (previous.predicates is predicates or previous.predicates == predicates)
-        and all(poses.get(name) is observed[name] for name in observed)
-        and all(name in poses for name in header.fixed_poses)
+        _same_nodes(previous, observation, header)
+        and previous.reads_as(observation.gripper_closed, header.table_z, predicates)
+        and all(poses[name] is pose for name, pose in observation.poses.items())
         and previous.is_settled
     )
 
@@ -299,31 +265,29 @@ def _ground(
     predicates: PredicateSet,
     unchanged: _Unchanged | None,
     naive: bool,
-) -> dict[str, Truth]:
-    """Each relation's truth, in registry order (a relation may read those before it)."""
-    done: dict[str, Truth] = {}
-    matrices: dict[str, BoolArray] = {}  # what the relations so far hold, in the form the evaluator reads
+) -> Mapping[str, Truth]:
+    """Each relation's truth, in registry order (a relation may read those before it), in the evaluator's form."""
+    matrices: dict[str, BoolArray] = {}
     pairs: dict[str, Pairs] = {}
     gaps: dict[tuple[str, str], FloatArray] = {}
     n = len(layout.nodes)
+    evaluate = relation_naive if naive else relation_pairs
     for relation in predicates.relations:
-        ready = prepared(relation, layout)
-        held = before.truth(relation.name)
+        ready, name = prepared(relation, layout), relation.name
+        held = before.truth(name)
         kept = unchanged.truth(ready) if unchanged is not None else None
         truth: Truth
-        if kept is not None:
-            truth = kept
-        elif isinstance(geometry, SceneArrays):
-            matrices.update((name, as_matrix(t, n)) for name, t in done.items() if name not in matrices)
-            truth = relation_vector(ready, geometry, matrices, as_matrix(held, n), gaps)
+        if isinstance(geometry, SceneArrays):
+            if kept is None:
+                kept = relation_vector(ready, geometry, matrices, as_matrix(held, n), gaps)
+            truth = matrices[name] = as_matrix(kept, n)
         else:
-            evaluate = relation_naive if naive else relation_pairs
-            truth = evaluate(ready, geometry, pairs, as_pairs(held))
-        done[relation.name] = truth
-        if not isinstance(geometry, SceneArrays):
-            pairs[relation.name] = as_pairs(truth)
+            if kept is None:
+                kept = evaluate(ready, geometry, pairs, as_pairs(held))
+            truth = pairs[name] = as_pairs(kept)
         if unchanged is not None:
-            unchanged.evaluated(relation.name, truth)
+            unchanged.evaluated(name, truth)
+    done: Mapping[str, Truth] = matrices if isinstance(geometry, SceneArrays) else pairs
     missing = [d.relation for d in predicates.derived if d.relation not in done]
     if missing:
         raise KeyError(missing[0])  # as before: a derived predicate of an unknown relation fails in the update
@@ -342,33 +306,28 @@ class _Unchanged:
     def __init__(
         self,
         previous: Grounding,
-        changed: frozenset[int],
+        changed: tuple[int, ...],
         observation: Observation,
         header: Header,
         predicates: PredicateSet,
     ) -> None:
         self._previous = previous
-        self._changed = changed
-        self._same = (
-            previous.gripper_closed == observation.gripper_closed
-            and previous.table_z == header.table_z
-            and (previous.predicates is predicates or previous.predicates == predicates)
-        )
+        self._changed = frozenset(changed)
+        self._same = previous.reads_as(observation.gripper_closed, header.table_z, predicates)
 
     def truth(self, ready: Prepared) -> Truth | None:
-        """The previous truth of the relation when it holds again, else ``None``."""
-        previous = self._previous
-        then = previous.truth.get(ready.relation.name)
-        if not self._same or then is None or not all(ready.local):
+        """The previous truth of the relation when it holds again, else ``None``.
+
+        While ``_same`` holds, the predicate set is the previous one, so the previous update has every relation.
+        """
+        if not self._same or not all(ready.local) or not self._changed.isdisjoint(ready.found.involved):
             return None
-        if self._changed and not self._changed.isdisjoint(ready.found.involved):
-            return None
-        return then if previous.kept(ready.relation.name) else None
+        name = ready.relation.name
+        return self._previous.truth[name] if self._previous.kept(name) else None
 
     def evaluated(self, name: str, truth: Truth) -> None:
         """Notes a relation's truth: the ones after it are reusable only while each came out as before."""
-        then = self._previous.truth.get(name)
-        self._same = self._same and then is not None and _same(truth, then)
+        self._same = self._same and _same(truth, self._previous.truth[name])
 
 
 class _Before:
