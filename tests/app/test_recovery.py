@@ -219,3 +219,21 @@ def test_simulate_prints_each_recovery_in_words(
     assert "fault at step 3: a person moved 'green' onto 'red'" in out
     assert "recovery (move, step 3" in out and "replanned from the observed scene" in out
     assert "goal reached" in out
+
+
+def test_the_simulate_document_tells_each_fault_briefly_and_final_json_names_a_person_only_when_one_must_act(
+    plan_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = Path(shutil.copytree(plan_dir, tmp_path / "out"))
+    lib = str(plan_dir.parent / "lib")
+    code = main(
+        ["simulate", str(folder), "--library", lib, "--faults", "move", "--fault-seed", "1", "--no-images", "--json"]
+    )
+    document = json.loads(capsys.readouterr().out)
+    final = json.loads((folder / "final.json").read_text(encoding="utf-8"))
+    assert code == 0 and document["goal_reached"] is True and final["goal_reached"] is True
+    assert document["faults"] == [{"kind": "move", "step": 3, "words": "a person moved 'green' onto 'red'"}]
+    assert sorted(final["faults"][0]) == ["kind", "objects", "step", "t", "words"]
+    assert final["faults"][0]["objects"] == ["green", "red"]
+    assert document["recoveries"] == final["recoveries"]
+    assert document["person"] is None and "person" not in final

@@ -11,7 +11,7 @@ from onedemo.planning.pddl import Action
 from onedemo.scene.cells import paper_cell
 from onedemo.sim.cell import Cell
 from onedemo.sim.contract import StepBinding
-from onedemo.sim.faults import FaultInjector, grasping_steps, parse_fault_kinds
+from onedemo.sim.faults import FaultInjector, Injected, grasping_steps, parse_fault_kinds
 from onedemo.sim.monitor import Monitor
 from onedemo.sim.protocol import MujocoDriver
 from onedemo.skill.model import Literal
@@ -116,3 +116,14 @@ def test_the_same_seed_gives_the_same_fault_and_another_seed_another() -> None:
 
     assert run(4) == run(4)
     assert len({run(seed)[0] for seed in range(4)}) > 1
+
+
+def test_a_fault_that_fired_is_written_whole_with_its_time_rounded_to_the_millisecond() -> None:
+    injected = Injected("move", 3, 12.34567, ("green", "red"), "a person moved 'green' onto 'red'")
+    assert injected.to_json() == {
+        "kind": "move",
+        "step": 3,
+        "t": 12.346,
+        "objects": ["green", "red"],
+        "words": "a person moved 'green' onto 'red'",
+    }

@@ -23,7 +23,6 @@ def _runs() -> list[FaultOutcome]:
             "slip",
             1,
             4,
-            2,
             injected=True,
             reached=True,
             executed_steps=5,
@@ -38,7 +37,6 @@ def _runs() -> list[FaultOutcome]:
             "slip",
             2,
             2,
-            1,
             injected=True,
             reached=True,
             executed_steps=2,
@@ -53,7 +51,6 @@ def _runs() -> list[FaultOutcome]:
             "topple",
             3,
             4,
-            2,
             injected=True,
             no_plan=True,
             executed_steps=1,
@@ -62,7 +59,7 @@ def _runs() -> list[FaultOutcome]:
             reason="no plan from the observed scene: 'red' stands on no spot",
             injected_step=2,
         ),
-        FaultOutcome("topple", 4, 2, 1, injected=False),
+        FaultOutcome("topple", 4, 2, injected=False),
     ]
 
 

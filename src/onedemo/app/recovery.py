@@ -55,7 +55,7 @@ from onedemo.scene.predicates import (
     default_predicates,
 )
 from onedemo.sim.cell import Cell
-from onedemo.sim.contract import StepBinding
+from onedemo.sim.contract import StepBinding, unmet_goal
 from onedemo.sim.executor import Disturbance, ExecutionReport, ExecutorConfig, StepReport, execute
 from onedemo.sim.lowering import parse_program
 from onedemo.sim.monitor import supported
@@ -197,7 +197,7 @@ def run_recovering(
         wall, sim = wall + report.wall_time_s, sim + report.sim_time_s
         done += [replace(s, index=first + s.index - 1) for s in report.steps]
         network = report.network
-        unmet = _unmet(goal, network)
+        unmet = unmet_goal(goal, network)
         remembered = _remembered(goal, network, report.final, predicates)
         if report.ok and not unmet and not remembered:
             break
@@ -441,10 +441,6 @@ def _remembered(
     return tuple(
         (fact, value) for fact, value in goal if (fact in network.facts) == value and (fact in fresh.facts) != value
     )
-
-
-def _unmet(goal: GoalLiterals, network: SemanticNetwork) -> tuple[str, ...]:
-    return tuple((str(fact) if value else f"(not {fact})") for fact, value in goal if (fact in network.facts) != value)
 
 
 def _release_if_empty(cell: Cell, network: SemanticNetwork, settle_s: float) -> bool:

@@ -40,7 +40,7 @@ from onedemo.scene.network import Triplet
 from onedemo.scene.predicate_file import load_predicates
 from onedemo.scene.predicates import PredicateSet
 from onedemo.sim.cell import Cell
-from onedemo.sim.contract import StepBinding, bindings_from_plan, goal_from_plan
+from onedemo.sim.contract import StepBinding, bindings_from_plan, goal_from_plan, unmet_goal
 from onedemo.sim.executor import ExecutionReport, ExecutorConfig, execute
 from onedemo.sim.faults import FaultInjector, Injected
 from onedemo.sim.lowering import parse_program
@@ -207,8 +207,7 @@ def _run(
     program, steps, goal, predicates = prepared.program, prepared.steps, prepared.goal, prepared.predicates
     if not (recover or faults is not None):
         report = execute(cell, program, steps, prepared.config, predicates=predicates)
-        unmet = tuple(_pddl(fact, value) for fact, value in goal if (fact in report.network.facts) != value)
-        return SimulationResult(report, goal, unmet, (), None)
+        return SimulationResult(report, goal, unmet_goal(goal, report.network), (), None)
     skills = skills if skills is not None else read_plan_skills(prepared.folder)
     if skills is None:
         raise ProgramError(
@@ -236,14 +235,26 @@ def final_json(result: SimulationResult, cell: Cell, source: str) -> dict[str, A
     final: dict[str, Any] = json.loads(format_scene(cell.scene(source)))
     final["goal_reached"] = result.reached
     if result.monitored:
-        final["recoveries"] = [r.to_json() for r in result.recoveries]
-        final["faults"] = [
-            {"kind": i.kind, "step": i.step, "t": round(i.t_s, 3), "objects": list(i.objects), "words": i.words}
-            for i in result.injected
-        ]
-        if result.person is not None:
-            final["person"] = result.person
+        final.update(monitored_json(result))
+        if result.person is None:
+            del final["person"]  # final.json names a person only when one must act
     return final
+
+
+def monitored_json(result: SimulationResult) -> dict[str, Any]:
+    """The monitored part of a simulation's documents: ``recoveries``, ``faults`` and ``person`` (``None`` if none).
+
+    Args:
+        result: A monitored simulation.
+
+    Returns:
+        Every recovery and every fault injected, whole, and what a person must do.
+    """
+    return {
+        "recoveries": [r.to_json() for r in result.recoveries],
+        "faults": [i.to_json() for i in result.injected],
+        "person": result.person,
+    }
 
 
 def _goal(folder: Path, predicates: PredicateSet | None) -> tuple[tuple[Triplet, bool], ...]:
@@ -255,7 +266,3 @@ def _goal(folder: Path, predicates: PredicateSet | None) -> tuple[tuple[Triplet,
     if (folder / "plan.json").exists():
         literals.update(goal_from_plan(folder / "plan.json") or [])
     return tuple(sorted(literals))
-
-
-def _pddl(fact: Triplet, value: bool) -> str:
-    return str(fact) if value else f"(not {fact})"

@@ -24,6 +24,9 @@ from onedemo.library import load_library
 if TYPE_CHECKING:  # MuJoCo is imported only when a simulation runs, so that other commands never need it
     from onedemo.app.simulate import SimulationResult
 
+_FAULT_KEYS = ("kind", "step", "words")
+"""What the document keeps of each fault injected (``final.json`` has the time and the objects too)."""
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declares the arguments of ``simulate``."""
@@ -105,16 +108,17 @@ def result_json(result: SimulationResult, closed_loop: bool) -> dict[str, Any]:
         "unmet": list(result.unmet),
         "images": [p.name for p in result.images],
         "sim_time_s": execution.sim_time_s,
-        **(
-            {
-                "recoveries": [r.to_json() for r in result.recoveries],
-                "faults": [{"kind": i.kind, "step": i.step, "words": i.words} for i in result.injected],
-                "person": result.person,
-            }
-            if result.monitored
-            else {}
-        ),
+        **(_monitored(result) if result.monitored else {}),
     }
+
+
+def _monitored(result: SimulationResult) -> dict[str, Any]:
+    """The recoveries, the faults (only their kind, step and words) and what a person must do."""
+    from onedemo.app.simulate import monitored_json
+
+    monitored = monitored_json(result)
+    monitored["faults"] = [{key: fault[key] for key in _FAULT_KEYS} for fault in monitored["faults"]]
+    return monitored
 
 
 def print_result(output: Output, result: SimulationResult, folder: Path, closed_loop: bool = False) -> None:

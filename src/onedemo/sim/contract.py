@@ -7,7 +7,8 @@ preconditions, effects, inequalities). ``plan.json`` carries it whole for every 
 objects (original names, parameter *i* ↦ argument *i*) and grounds it with the one STRIPS semantics of
 :mod:`onedemo.planning.grounding`. :func:`bindings_from_plan` reads the steps of ``plan.json``
 (``{"steps": [{"skill": …, "args": […], "contract": {…}}]}``, ``docs/formats.md``) and :func:`goal_from_plan`
-the goal literals it records (PDDL names, decoded with :func:`onedemo.names.original_name`).
+the goal literals it records (PDDL names, decoded with :func:`onedemo.names.original_name`); :func:`unmet_goal`
+names the goal literals a network does not satisfy.
 
 The convention between ``onedemo plan`` and the executor: the *i*-th call of a function named like a step's
 skill, in execution order, is step *i* of ``plan.json``.
@@ -16,7 +17,7 @@ skill, in execution order, is step *i* of ``plan.json``.
 from __future__ import annotations
 
 import re
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -28,7 +29,7 @@ from onedemo.names import original_name
 from onedemo.planning.contracts import contract_from_json
 from onedemo.planning.grounding import GroundAction, ground_step
 from onedemo.planning.pddl import Action, action_from_skill
-from onedemo.scene.network import Triplet
+from onedemo.scene.network import SemanticNetwork, Triplet
 from onedemo.skill.model import Skill
 
 _ATOM = re.compile(r"^\(([^()\s]+)((?:\s+[^()\s]+)*)\)$")
@@ -146,3 +147,16 @@ def goal_from_plan(path: Path | str) -> list[tuple[Triplet, bool]] | None:
         args = tuple(original_name(a) for a in match.group(2).split())
         out.append((Triplet(match.group(1), args), not negated))
     return out
+
+
+def unmet_goal(goal: Iterable[tuple[Triplet, bool]], network: SemanticNetwork) -> tuple[str, ...]:
+    """The goal literals ``network`` does not satisfy, in PDDL, in goal order.
+
+    Args:
+        goal: The goal literals as ``(fact, must hold)``.
+        network: The network to judge them on.
+
+    Returns:
+        ``(fact …)`` for a fact that must hold and does not, ``(not (fact …))`` for one that holds and must not.
+    """
+    return tuple(str(fact) if value else f"(not {fact})" for fact, value in goal if (fact in network.facts) != value)

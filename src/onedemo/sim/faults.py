@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -68,6 +69,16 @@ class Injected:
     t_s: float
     objects: tuple[str, ...]
     words: str
+
+    def to_json(self) -> dict[str, Any]:
+        """The entry of ``final.json``'s ``faults``: kind, step, time, objects and words."""
+        return {
+            "kind": self.kind,
+            "step": self.step,
+            "t": round(self.t_s, 3),
+            "objects": list(self.objects),
+            "words": self.words,
+        }
 
 
 def parse_fault_kinds(text: str) -> tuple[str, ...]:

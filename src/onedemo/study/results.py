@@ -135,7 +135,6 @@ class FaultOutcome:
         kind: The fault's kind (``slip``, ``nudge``, ``move``, ``topple``).
         seed: The fault's seed.
         planned_steps: The plan's length.
-        problems: How many problems share the program.
         injected: The fault fired (the scene offered a chance: a tower to topple, a grasp to slip).
         reached: ``final.json`` says the goal was reached.
         false_success: It says so, but the final scene grounded afresh does not satisfy the goal.
@@ -155,7 +154,6 @@ class FaultOutcome:
     kind: str
     seed: int
     planned_steps: int
-    problems: int
     injected: bool = False
     reached: bool = False
     false_success: bool = False

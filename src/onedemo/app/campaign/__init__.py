@@ -48,7 +48,7 @@ from onedemo.app.campaign.pool import START_METHODS, Progress, StartMethod, work
 from onedemo.app.campaign.problems import pose_problems
 from onedemo.app.campaign.stages import check_plans, classify_plans, execute_programs, plan_problems
 from onedemo.frozen import FrozenMap
-from onedemo.study.results import STUDY_PLANNER, VARIANTS, CampaignResult
+from onedemo.study.results import STUDY_PLANNER, VARIANTS, CampaignResult, FaultOutcome
 from onedemo.study.volunteers import make_volunteers
 
 __all__ = ["START_METHODS", "StartMethod", "demonstrate", "learn", "run_campaign", "spurious_flips"]
@@ -103,8 +103,9 @@ def run_campaign(
         clock.lap("checking plans")
         ran = execute_programs(work, pool)
         clock.lap("executing in physics")
-        faulted = run_faults(fault_jobs(posed, work, checked, seed, faults), pool, planner) if faults else ()
+        faulted: tuple[FaultOutcome, ...] = ()
         if faults:
+            faulted = run_faults(fault_jobs(posed, work, checked, seed, faults, planner), pool)
             clock.lap("faulted runs")
     counts = {
         "planner_calls": len(replies),

@@ -4,7 +4,7 @@ For each distinct program of a problem the default method planned validly, one r
 :data:`onedemo.sim.faults.FAULT_KINDS`, each with one seeded fault (the seed drawn from the campaign's seed, the
 program's place in the sorted keys and the kind, so it does not depend on the workers). A run is
 :func:`onedemo.app.simulate.simulate_folder` on the plan folder with ``faults=(kind,)``: monitored, and recovering
-by replanning with the domain's skills (the study's planner, optimal) from the observed scene.
+by replanning with the domain's skills (the campaign's planner, optimal) from the observed scene.
 
 Each run gives a :class:`onedemo.study.results.FaultOutcome`: whether the fault fired, whether the goal was
 reached, whether that was a *false success* — ``goal_reached`` while the final scene, grounded afresh from
@@ -32,10 +32,11 @@ from onedemo.app.plan import render_plan_folder
 from onedemo.errors import ProgramError
 from onedemo.planning.session import PlanReport
 from onedemo.scene.files import Scene, read_scene, scene_network
+from onedemo.sim.contract import unmet_goal
 from onedemo.skill.model import Skill
 from onedemo.study.arrangement import arrangement_of
 from onedemo.study.reference import ReferenceCheck
-from onedemo.study.results import STUDY_PLANNER, FaultOutcome
+from onedemo.study.results import FaultOutcome
 
 FAULT_VARIANT = "default"
 
@@ -52,7 +53,6 @@ class FaultJob:
         kind: The fault's kind.
         seed: The fault's seed.
         planner: The planner of the replans.
-        problems: How many problems of the default method share this program.
     """
 
     report: PlanReport
@@ -62,39 +62,46 @@ class FaultJob:
     kind: str
     seed: int
     planner: str
-    problems: int
 
 
 def fault_jobs(
-    posed: Posed, work: Work, checked: Mapping[CheckKey, ReferenceCheck], seed: int, kinds: tuple[str, ...]
+    posed: Posed,
+    work: Work,
+    checked: Mapping[CheckKey, ReferenceCheck],
+    seed: int,
+    kinds: tuple[str, ...],
+    planner: str,
 ) -> list[FaultJob]:
-    """One job per distinct validly planned program of the default method and per fault kind."""
-    programs: dict[RunKey, tuple[int, tuple[Skill, ...]]] = {}
+    """One job per distinct validly planned program of the default method and per fault kind.
+
+    Args:
+        posed: The campaign's problems and domains.
+        work: The problems with the keys of their work, and the distinct executions.
+        checked: The reference checks, by key.
+        seed: The campaign's seed.
+        kinds: The fault kinds, one run each per program.
+        planner: The planner of the replans.
+    """
+    programs: dict[RunKey, tuple[Skill, ...]] = {}
     for problem in work.problems:
         if problem.variant.name != FAULT_VARIANT or problem.run is None or problem.check is None:
             continue
-        if not checked[problem.check].valid:
-            continue
-        count, _ = programs.get(problem.run, (0, ()))
-        programs[problem.run] = (count + 1, tuple(posed.domains[problem.domain].skills.values()))
+        if checked[problem.check].valid:
+            programs[problem.run] = tuple(posed.domains[problem.domain].skills.values())
     jobs = []
     for index, key in enumerate(sorted(programs)):
         execution = work.executions[key]
-        count, skills = programs[key]
         for k, kind in enumerate(kinds):
             fault_seed = int(np.random.SeedSequence([seed, index, k]).generate_state(1)[0])
-            jobs.append(FaultJob(execution.report, execution.init, execution.goal, skills, kind, fault_seed, "", count))
+            jobs.append(
+                FaultJob(execution.report, execution.init, execution.goal, programs[key], kind, fault_seed, planner)
+            )
     return jobs
 
 
-def run_faults(jobs: list[FaultJob], pool: WorkerPool, planner: str = STUDY_PLANNER) -> tuple[FaultOutcome, ...]:
+def run_faults(jobs: list[FaultJob], pool: WorkerPool) -> tuple[FaultOutcome, ...]:
     """Every faulted run, in the order of the jobs."""
-    return run_jobs(
-        pool,
-        "faulted runs",
-        execute_faulted,
-        [FaultJob(j.report, j.init, j.goal, j.skills, j.kind, j.seed, planner, j.problems) for j in jobs],
-    )
+    return run_jobs(pool, "faulted runs", execute_faulted, jobs)
 
 
 def execute_faulted(job: FaultJob) -> FaultOutcome:
@@ -107,8 +114,8 @@ def execute_faulted(job: FaultJob) -> FaultOutcome:
     try:
         files = render_plan_folder(job.report, job.init, job.goal)
     except ProgramError as err:
-        return FaultOutcome(job.kind, job.seed, planned, job.problems, reason=f"no program: {err.message}")
-    recovery = RecoveryConfig(planner=job.planner or STUDY_PLANNER, optimal=True)
+        return FaultOutcome(job.kind, job.seed, planned, reason=f"no program: {err.message}")
+    recovery = RecoveryConfig(planner=job.planner, optimal=True)
     with tempfile.TemporaryDirectory(prefix="onedemo-faults-") as tmp:
         for name, text in files.items():
             (Path(tmp) / name).write_text(text, encoding="utf-8")
@@ -123,11 +130,11 @@ def execute_faulted(job: FaultJob) -> FaultOutcome:
                 recovery=recovery,
             )
         except ProgramError as err:
-            return FaultOutcome(job.kind, job.seed, planned, job.problems, reason=f"refused: {err.message}")
+            return FaultOutcome(job.kind, job.seed, planned, reason=f"refused: {err.message}")
         final = read_scene(Path(tmp) / "final.json")
         reached = result.reached  # what final.json says
     fresh = scene_network(final)
-    fresh_unmet = [f for f, value in result.goal if (f in fresh.facts) != value]
+    fresh_unmet = unmet_goal(result.goal, fresh)
     wrong_place = arrangement_of(final) != arrangement_of(job.goal)
     # the replans are optimal (A* with LM-cut): each is as long as an optimal plan from its observed scene
     replanned = sum(len(r.replanned) for r in result.recoveries if r.outcome == "replanned")
@@ -142,7 +149,6 @@ def execute_faulted(job: FaultJob) -> FaultOutcome:
         job.kind,
         job.seed,
         planned,
-        job.problems,
         injected=bool(result.injected),
         reached=reached,
         false_success=reached and (bool(fresh_unmet) or wrong_place),
