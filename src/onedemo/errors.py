@@ -32,6 +32,15 @@ class InputError(OnedemoError):
         return (type(self), (self.file, self.line, self.message))
 
 
+def error_line(err: InputError) -> str:
+    """``file:line: message`` for a file, ``--argument: message`` for a command-line argument (no line).
+
+    This is the one line the command line prints after ``error:``; the pendant answers a request with it too.
+    """
+    where = err.file if err.file.startswith("--") else f"{err.file}:{err.line}"
+    return " ".join(f"{where}: {err.message}".split())
+
+
 class LogError(InputError):
     """A demonstration log or scene file is malformed."""
 

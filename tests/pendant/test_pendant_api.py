@@ -62,6 +62,7 @@ def test_four_demonstrations_become_four_skills_with_their_logs(api: Api, librar
     assert all(len(segments(read_log(p))) == 1 for p in logs)
     lib = api.get("/api/library")
     assert sorted(c["name"] for c in lib["skills"]) == FOUR and "(:action unstack_cube_from_cube" in lib["domain"]
+    assert all(c["pddl"].startswith(f"  (:action {c['name']}\n") and c["pddl"] in lib["domain"] for c in lib["skills"])
 
 
 def test_a_goal_nobody_demonstrated_is_planned_and_run_to_goal_reached(api: Api) -> None:
@@ -226,6 +227,23 @@ def test_downloads_stay_inside_the_library_and_the_plan_folder(api: Api, library
         assert "content of a file outside" not in answer.text
 
 
+def test_a_scene_without_a_pose_or_a_goal_with_a_stranger_is_one_line_and_the_cell_goes_on(api: Api) -> None:
+    scene = api.get("/api/scene")
+    del scene["poses"]["red"]
+    refused = api.client.post("/api/scene", json=scene, headers=api.headers)
+    assert refused.status_code == 422, refused.text
+    error = refused.json()["error"]
+    assert "'red'" in error and "\n" not in error
+    assert ["is_occupying_spot", "red", "spot_2"] in api.post("/api/jog", {"dz": 0.01})["facts"]
+    goal = api.get("/api/scene")
+    goal["objects"].append({"name": "blue", "class": "cube", "size": [0.05, 0.05, 0.05]})
+    goal["poses"]["blue"] = [0.40, 0.15, 0.025, 0, 0, 0, 1]
+    refused = api.client.post("/api/plan", json={"goal_scene": goal}, headers=api.headers)
+    assert refused.status_code == 422, refused.text
+    error = refused.json()["error"]
+    assert "'blue'" in error and "\n" not in error
+
+
 def test_a_scene_resets_the_cell_and_reset_returns_to_the_start(api: Api) -> None:
     scene = api.get("/api/scene")
     scene["poses"]["red"] = [0.40, 0.15, 0.025, 0, 0, 0, 1]  # red on spot_3
@@ -279,3 +297,5 @@ def test_a_cell_of_ones_own_scene_is_taught_through_the_api(tmp_path: Path) -> N
         plan = api.post("/api/plan", {"goal_facts": '(is_occupying_spot "box A" left)'})
         assert [s["skill"] for s in plan["steps"]] == ["pick_block_from_spot", "place_block_on_spot"]
         assert api.post("/api/run")["goal_reached"] is True
+        cards = api.get("/api/library")["skills"]
+        assert all(c["pddl"] in (library / "domain.pddl").read_text() for c in cards)

@@ -7,6 +7,7 @@ gripper by hand), the pendant only watches it through the cell's fixed camera (`
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -57,8 +58,15 @@ class Person:
 @pytest.fixture
 def watched_cell(tmp_path: Path) -> Iterator[tuple[Api, Person, Path]]:
     """A pendant watching the tagged paper cell: the API, the person, the library."""
+    with watching(tmp_path, paper_cell()[1]) as watched:
+        yield watched
+
+
+@contextlib.contextmanager
+def watching(tmp_path: Path, poses: dict[str, Pose]) -> Iterator[tuple[Api, Person, Path]]:
+    """A pendant watching the tagged paper cell with its objects at ``poses``: the API, the person, the library."""
     aruco = ArucoConfig()
-    header, poses = paper_cell()
+    header, _ = paper_cell()
     cell = Cell(header, poses, config=CellConfig(aruco=aruco))
     write_camera(tmp_path / "camera.yaml", camera_of(cell))
     (tmp_path / "markers.yaml").write_text(format_markers(header, aruco))
@@ -115,3 +123,12 @@ def test_a_watched_cell_cannot_be_moved_reset_or_run_from_the_page(watched_cell:
         answer = api.client.post(path, json=body, headers=api.headers)
         assert answer.status_code == 409 and "camera" in answer.json()["error"], path
     assert not library.exists() or not (library / "skills").exists()
+
+
+def test_moving_above_an_object_the_camera_has_not_seen_is_refused_in_one_line(tmp_path: Path) -> None:
+    poses = {**paper_cell()[1], "red": Pose((-1.5, 1.5, 0.025))}  # far out of the camera's view
+    with watching(tmp_path, poses) as (api, _, _):
+        answer = api.client.post("/api/move_above", json={"node": "red"}, headers=api.headers)
+        assert answer.status_code == 409 and "'red'" in answer.json()["error"] and "not seen" in answer.text, (
+            answer.text
+        )

@@ -14,7 +14,7 @@ import sys
 from collections.abc import Sequence
 
 from onedemo import __version__
-from onedemo.errors import InputError, OnedemoError
+from onedemo.errors import InputError, OnedemoError, error_line
 
 COMMANDS: dict[str, str] = {
     "learn": "learns every segment of demonstration logs into a skill library",
@@ -68,9 +68,3 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     return code
-
-
-def error_line(err: InputError) -> str:
-    """``file:line: message`` for a file, ``--argument: message`` for a command-line argument (no line)."""
-    where = err.file if err.file.startswith("--") else f"{err.file}:{err.line}"
-    return " ".join(f"{where}: {err.message}".split())

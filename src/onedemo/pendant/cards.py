@@ -3,7 +3,8 @@
 :func:`skill_card` is the skill of the pendant API (``{"name", "parameters", "preconditions", "effects",
 "frame", "warnings"}``, docs/formats.md) plus what the page shows besides: each condition in words
 (:func:`onedemo.skill.explain.literal_words`), how many demonstrations support the skill, its frame's facts,
-and the preconditions the user struck out. The strikes are the skill record's own ``strike`` edits
+the preconditions the user struck out, and the skill's ``:action`` exactly as ``domain.pddl`` has it
+(:func:`onedemo.planning.pddl.format_action`). The strikes are the skill record's own ``strike`` edits
 (:func:`onedemo.skill.edits.struck`): a struck precondition is no longer among the skill's preconditions, and
 the record keeps it with the time and the tool, so learning keeps it struck.
 """
@@ -13,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from onedemo.planning.pddl import format_action
 from onedemo.skill.edits import struck
 from onedemo.skill.explain import literal_words
 from onedemo.skill.model import Skill
@@ -41,4 +43,5 @@ def skill_card(skill: Skill, words: Mapping[str, str]) -> dict[str, Any]:
         "demonstrations": len(skill.provenance),
         "method": skill.method,
         "struck": [edit.literal.pddl() for edit in struck(skill) if edit.literal is not None],
+        "pddl": "\n".join(format_action(skill)),
     }

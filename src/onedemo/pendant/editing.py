@@ -49,9 +49,14 @@ class LibraryEditor:
         """The cards of some skills, with their strikes."""
         return [skill_card(s, self.words) for s in skills]
 
-    def library_doc(self) -> dict[str, Any]:
-        """``GET /api/library``: every skill as a card, the domain's text, the demonstration logs."""
-        lib = load_library(self.library, must_exist=False)
+    def library_doc(self, lib: Library | None = None) -> dict[str, Any]:
+        """``GET /api/library``: every skill as a card, the domain's text, the demonstration logs.
+
+        Args:
+            lib: The library as just saved (loaded from the folder when ``None``).
+        """
+        if lib is None:
+            lib = load_library(self.library, must_exist=False)
         domain = self.library / DOMAIN_FILE
         return {
             "skills": self.cards(list(lib.skills)),
@@ -101,8 +106,8 @@ class LibraryEditor:
         with locked(self.library):
             current = load_library(self.library, must_exist=False)
             skills = change(current)
-            save_skills(self.library, skills, current.predicates, current.relations, self.cell)
-        return self.library_doc()
+            saved = save_skills(self.library, skills, current.predicates, current.relations, self.cell)
+        return self.library_doc(saved)
 
 
 def _skill(lib: Library, name: str) -> Skill:

@@ -65,11 +65,6 @@ class Hub:
                 return self._frame_seq, self._frame
             return after, None
 
-    @property
-    def frames(self) -> int:
-        """How many frames were published."""
-        return self._frame_seq
-
     def close(self) -> None:
         """Wakes every reader for good (the server is stopping)."""
         with self._changed:

@@ -2,7 +2,7 @@
 
 Every model forbids unknown fields and takes numbers only as finite JSON numbers, so a misspelt field or a
 string where a number belongs is refused with a 422 and one line naming the field, before the session is
-touched. Scenes are checked by the scene file's own reader (:func:`onedemo.pendant.session.scene_from_json`),
+touched. Scenes are checked by the scene file's own reader (:func:`onedemo.pendant.scenes.scene_from_json`),
 so they carry the same messages as ``onedemo plan --init``.
 """
 

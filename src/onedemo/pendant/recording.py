@@ -18,10 +18,10 @@ from pathlib import Path
 from onedemo.app.learn import LearnResult, learn_into_library
 from onedemo.codegen.cell import CellConfig
 from onedemo.demo.log import write_log
-from onedemo.errors import InputError
+from onedemo.errors import InputError, error_line
 from onedemo.geometry import Pose
 from onedemo.pendant.editing import LOGS_DIR
-from onedemo.pendant.refused import PendantError, error_text
+from onedemo.pendant.refused import PendantError
 from onedemo.scene.codec import Event, EventKind, Record
 from onedemo.scene.model import Header, Observation
 
@@ -69,4 +69,4 @@ def learn_demonstration(
         return learn_into_library([log], library, cell=cell)
     except InputError as err:
         log.unlink(missing_ok=True)
-        raise PendantError(f"nothing learned from this demonstration: {error_text(err)}", 422) from err
+        raise PendantError(f"nothing learned from this demonstration: {error_line(err)}", 422) from err

@@ -2,12 +2,10 @@
 
 Routes answer a :class:`PendantError` with its HTTP status and ``{"error": "<one line>"}``. Bad input found by
 onedemo's own readers (an :class:`onedemo.errors.InputError`) reads exactly as the command line prints it
-(:func:`error_text`, without the ``error:`` prefix), so a script and a terminal see the same message.
+(:func:`onedemo.errors.error_line`, without the ``error:`` prefix), so a script and a terminal see the same message.
 """
 
 from __future__ import annotations
-
-from onedemo.errors import InputError
 
 
 class PendantError(Exception):
@@ -17,9 +15,3 @@ class PendantError(Exception):
         super().__init__(message)
         self.message = message
         self.status = status
-
-
-def error_text(err: InputError) -> str:
-    """The one line the command line prints for an error, without ``error:``."""
-    where = err.file if err.file.startswith("--") else f"{err.file}:{err.line}"
-    return " ".join(f"{where}: {err.message}".split())

@@ -11,13 +11,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from onedemo.errors import LogError
-from onedemo.frozen import FrozenMap
-from onedemo.jsonfile import is_number
+from onedemo.app.scenarios import scene_of
 from onedemo.scene.cells import paper_cell
-from onedemo.scene.codec import SCENE_FORMAT, parse_frame, parse_header
-from onedemo.scene.files import Scene, read_scene
-from onedemo.scene.model import Observation
+from onedemo.scene.files import Scene, read_scene, scene_from_value
 
 
 def read_start_scene(path: Path | None) -> Scene:
@@ -28,25 +24,16 @@ def read_start_scene(path: Path | None) -> Scene:
     """
     if path is not None:
         return read_scene(path)
-    header, poses = paper_cell()
-    seen = {n: p for n, p in poses.items() if n not in header.fixed_poses}
-    return Scene("<built-in cell>", header, Observation(0.0, FrozenMap(seen), False))
+    return scene_of(*paper_cell(), "<built-in cell>")
 
 
 def scene_from_json(value: object, source: str = "request body") -> Scene:
     """A scene from the JSON of a request body, checked as a scene file is.
 
     Raises:
-        LogError: The document is not a scene.
+        LogError: The document is not a scene (the message names ``source``).
     """
-    path = Path(source)
-    if not isinstance(value, dict):
-        raise LogError(source, 1, f"expected a scene as one JSON object, found {type(value).__name__}")
-    header = parse_header(value, path, 1, (SCENE_FORMAT,))
-    t = value.get("t", 0.0)
-    if not is_number(t):
-        raise LogError(source, 1, f"field 't': expected a number, found {t!r}")
-    return Scene(source, header, parse_frame(value, path, 1, header, False, float(t)))
+    return scene_from_value(value, Path(source))
 
 
 def same_state(a: Scene, b: Scene, tolerance_m: float = 0.002) -> bool:

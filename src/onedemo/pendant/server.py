@@ -34,12 +34,13 @@ from fastapi.staticfiles import StaticFiles
 from starlette.exceptions import HTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from onedemo.errors import InputError
+from onedemo.errors import InputError, error_line
 from onedemo.geometry import Pose
 from onedemo.pendant import models
-from onedemo.pendant.refused import PendantError, error_text
+from onedemo.pendant.refused import PendantError
 from onedemo.pendant.scenes import scene_from_json
 from onedemo.pendant.session import Session
+from onedemo.scene.files import format_scene
 
 MAX_BODY_BYTES = 2 * 2**20
 """The largest request body accepted (2 MiB: a scene of a few thousand objects)."""
@@ -122,7 +123,7 @@ def create_app(session: Session, token: str) -> FastAPI:
 
     @app.exception_handler(InputError)
     async def bad_input(_: Request, err: InputError) -> JSONResponse:
-        return _error(422, error_text(err))
+        return _error(422, error_line(err))
 
     @app.exception_handler(RequestValidationError)
     async def bad_body(_: Request, err: RequestValidationError) -> JSONResponse:
@@ -154,9 +155,9 @@ def create_app(session: Session, token: str) -> FastAPI:
         return s.info()
 
     @app.get("/api/scene")
-    def get_scene(s: use) -> dict[str, Any]:
-        """The cell now as a scene file's JSON (to keep as a goal, or to reset to later)."""
-        return json.loads(_scene_text(s))  # type: ignore[no-any-return]
+    def get_scene(s: use) -> Response:
+        """The cell now as a scene file (to keep as a goal, or to reset to later): the very text of the file."""
+        return Response(format_scene(s.scene()), media_type="application/json")
 
     @app.post("/api/scene")
     def set_scene(body: dict[str, Any], s: use) -> dict[str, Any]:
@@ -264,15 +265,10 @@ def create_app(session: Session, token: str) -> FastAPI:
     return app
 
 
-def _scene_text(session: Session) -> str:
-    from onedemo.scene.files import format_scene
-
-    return format_scene(session.scene())
-
-
 async def _events(request: Request, session: Session, max_events: int) -> AsyncIterator[str]:
     seq, latest = session.hub.next_state(0, 0.0)  # the latest state at once: the page draws without waiting
-    yield f"data: {json.dumps(latest if latest is not None else session.live())}\n\n"
+    assert latest is not None  # the session published its first state when it loaded the cell
+    yield f"data: {json.dumps(latest)}\n\n"
     sent, quiet = 1, 0.0
     while not session.hub.closed and (max_events <= 0 or sent < max_events):
         seq, latest = await anyio.to_thread.run_sync(session.hub.next_state, seq, 1.0)

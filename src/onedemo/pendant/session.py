@@ -266,10 +266,6 @@ class Session:
         """``GET /api/state``: the state document of the pendant API."""
         return self.call(self._state_doc)
 
-    def live(self) -> dict[str, Any]:
-        """A full live document now (what ``/api/live`` streams), with nodes and layout."""
-        return self.call(lambda: self._live_doc(self.cell.observation()))
-
     def scene(self) -> Scene:
         """The cell's current state as a scene."""
         return self.call(lambda: self.cell.scene("<teach pendant: current cell>"))
@@ -301,19 +297,9 @@ class Session:
                 )
             if self._segment is not None:
                 raise PendantError("expected no segment in progress, found one: press start/stop first", 409)
-            names = {n.name for n in scene.header.nodes}
-            missing = [
-                n.name
-                for n in scene.header.nodes
-                if n.name not in scene.observation.poses and n.name not in scene.header.fixed_poses
-            ]
-            if missing:
-                raise PendantError(f"scene: expected a pose for every node, found none for {missing[0]!r}", 422)
-            if len(names) < 2:
+            if len({n.name for n in scene.header.nodes}) < 2:
                 raise PendantError("scene: expected a gripper and at least one other node, found fewer", 422)
-            if isinstance(self.cell, Cell):
-                self.cell.observers.clear()
-            self._load(scene)
+            self._load(scene)  # a node without a pose is refused by the new cell (LogError), the old one goes on
             self._plan = None
             return self._state_doc()
 
@@ -338,6 +324,8 @@ class Session:
         return self.call(job)
 
     def _node_pose(self, name: str) -> Pose:
+        if self.watched is not None:  # an object the camera has not seen yet is a 409, not a missing key
+            return self.watched.object_pose(name)
         if name in self.header.fixed_poses:
             return self.header.fixed_poses[name]
         return self.cell.scene().observation.poses[name]

@@ -20,13 +20,12 @@ from typing import Any
 
 from onedemo.app.plan import CellFile, plan_library_into_folder, step_words
 from onedemo.app.simulate import execute_folder
-from onedemo.errors import InputError
+from onedemo.errors import InputError, error_line
 from onedemo.library import load_library
-from onedemo.pendant.refused import PendantError, error_text
+from onedemo.pendant.refused import PendantError
 from onedemo.planning.session import PlanReport
 from onedemo.planning.task import Step
-from onedemo.scene.codec import SCENE_FORMAT, frame_json, header_json
-from onedemo.scene.files import Scene
+from onedemo.scene.files import Scene, scene_json
 from onedemo.scene.predicates import PredicateSet
 from onedemo.sim.cell import Cell
 from onedemo.sim.executor import StepReport
@@ -60,15 +59,11 @@ def plan_goal(
     """
     if goal_facts is None and goal is None:
         raise PendantError("plan: expected goal_facts or goal_scene, found neither", 422)
-    if goal is not None:
-        unknown = sorted({n.name for n in goal.header.nodes} - {n.name for n in init.header.nodes})
-        if unknown:
-            raise PendantError(f"goal_scene: expected the nodes of the cell, found {unknown[0]!r}", 422)
     lib = load_library(library, must_exist=False)
     try:
         outcome = plan_library_into_folder(lib, init, goal, goal_facts, folder, planner, timeout_s, cell=cell)
     except InputError as err:
-        raise PendantError(error_text(err), 422) from err
+        raise PendantError(error_line(err), 422) from err
     return PlannedTask(outcome.report, init, goal, goal_facts, folder)
 
 
@@ -101,9 +96,8 @@ def run_plan(plan: PlannedTask, cell: Cell, library: Path, predicates: Predicate
     try:
         result = execute_folder(plan.folder, cell, lib.skills, predicates=predicates)
     except InputError as err:
-        raise PendantError(error_text(err), 422) from err
+        raise PendantError(error_line(err), 422) from err
     report = result.execution
-    final = cell.scene("final.json")
     return {
         "goal_reached": result.reached,
         "status": report.status.value,
@@ -111,7 +105,7 @@ def run_plan(plan: PlannedTask, cell: Cell, library: Path, predicates: Predicate
         "unmet": list(result.unmet),
         "replanned": replanned,
         "steps": [_step_doc(s, plan.report.result.steps) for s in report.steps],
-        "final": {**header_json(final.header, SCENE_FORMAT), **frame_json(final.observation)},
+        "final": scene_json(report.final),
     }
 
 

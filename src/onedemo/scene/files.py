@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from onedemo.errors import LogError
 from onedemo.frozen import FrozenMap
@@ -60,14 +61,7 @@ def read_scene(path: Path | str) -> Scene:
         head = handle.read(4096).decode("utf-8", errors="replace")
     first = head.lstrip("\ufeff \t\r\n").split("\n", 1)[0]
     if DEMO_FORMAT not in first:  # not a log's header line: the file must be one scene document
-        value = loads_checked(read_text(path, LogError, FILE_MAX_BYTES), path, LogError)
-        if not isinstance(value, dict):
-            raise LogError(str(path), 1, f"expected a scene as one JSON object, found {type(value).__name__}")
-        header = parse_header(value, path, 1, (SCENE_FORMAT,))
-        t = value.get("t", 0.0)
-        if not is_number(t):
-            raise LogError(str(path), 1, f"field 't': expected a number, found {t!r}")
-        return Scene(str(path), header, parse_frame(value, path, 1, header, False, float(t)))
+        return scene_from_value(loads_checked(read_text(path, LogError, FILE_MAX_BYTES), path, LogError), path)
     header, records, _, _ = read_records(path)
     poses: dict[str, Pose] = {}
     closed, t = False, 0.0
@@ -78,11 +72,31 @@ def read_scene(path: Path | str) -> Scene:
     return Scene(str(path), header, Observation(t, FrozenMap(poses), closed))
 
 
-def format_scene(scene: Scene) -> str:
-    """Deterministic JSON text of a scene file."""
+def scene_from_value(value: object, path: Path) -> Scene:
+    """A scene from one parsed scene document, checked field by field; messages name ``path``.
+
+    Raises:
+        LogError: The value is not a scene.
+    """
+    if not isinstance(value, dict):
+        raise LogError(str(path), 1, f"expected a scene as one JSON object, found {type(value).__name__}")
+    header = parse_header(value, path, 1, (SCENE_FORMAT,))
+    t = value.get("t", 0.0)
+    if not is_number(t):
+        raise LogError(str(path), 1, f"field 't': expected a number, found {t!r}")
+    return Scene(str(path), header, parse_frame(value, path, 1, header, False, float(t)))
+
+
+def scene_json(scene: Scene) -> dict[str, Any]:
+    """The JSON value of a scene file: its header fields and its one frame."""
     value = header_json(scene.header, SCENE_FORMAT)
     value.update(frame_json(scene.observation))
-    return dumps(value)
+    return value
+
+
+def format_scene(scene: Scene) -> str:
+    """Deterministic JSON text of a scene file."""
+    return dumps(scene_json(scene))
 
 
 def write_scene(path: Path | str, scene: Scene) -> None:

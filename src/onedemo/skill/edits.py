@@ -62,8 +62,6 @@ def apply_edits(skill: Skill, edits: Sequence[UserEdit]) -> Skill:
         if edit in kept or (edit.literal is not None and not set(edit.literal.args) <= declared):
             continue
         kept.append(edit)
-    if not kept:
-        return skill
     gone = {e.literal.key for e in kept if e.kind == "strike" and e.literal is not None}
     preconditions = tuple(lit for lit in skill.preconditions if lit.key not in gone)
     if preconditions == skill.preconditions and len(kept) == len(skill.edits):

@@ -333,12 +333,7 @@ function card(skill) {
   const summary = document.createElement("summary");
   summary.textContent = "PDDL";
   const code = document.createElement("pre");
-  code.textContent = [
-    `(:action ${skill.name}`,
-    `  :parameters (${skill.parameters.map((p) => "?" + p[0] + " - " + p[1]).join(" ")})`,
-    `  :precondition (and ${skill.preconditions.concat(skill.inequalities).join(" ")})`,
-    `  :effect (and ${skill.effects.join(" ")}))`,
-  ].join("\n");
+  code.textContent = skill.pddl;  // the action exactly as domain.pddl has it
   details.append(summary, code);
   div.appendChild(details);
   return div;
