@@ -35,8 +35,8 @@ from pathlib import Path
 from typing import Any
 
 from onedemo.traces.domain_text import format_learned_domain
-from onedemo.traces.learn import MethodName, learn_domain, transitions_of
-from onedemo.traces.reader import Trajectory, read_problem, read_signature, read_trajectory
+from onedemo.traces.learn import MethodName, learn_files
+from onedemo.traces.reader import Trajectory, read_signature, read_trajectory
 
 BUDGETS = ("one", "1", "3", "10")
 LEARNERS = ("onedemo", "paper", "sam")
@@ -134,11 +134,7 @@ def _one_step(traj: Trajectory, k: int) -> str:
 
 def learn_onedemo(inputs: Inputs, method: MethodName) -> str:
     """onedemo's domain for these inputs (the reference domain as the signature, as SAM gets it)."""
-    signature = read_signature(inputs.reference)
-    trajectories = [read_trajectory(p) for p in inputs.trajectories]
-    problems = [read_problem(p) for p in inputs.problems]
-    domain = learn_domain(transitions_of(trajectories, problems, signature), signature, method)
-    return format_learned_domain(domain)
+    return format_learned_domain(learn_files(inputs.trajectories, inputs.problems, inputs.reference, method))
 
 
 def learn_sam(inputs: Inputs, scratch: Path) -> str:

@@ -121,12 +121,16 @@ CODE_RESERVED = frozenset(
 """Names of DRL and URScript built-ins and of onedemo's own helpers: a skill function must not take them."""
 
 
+CODE_AVOIDED = frozenset({"posx", "movel", "wait", "user", "ref"})
+"""The names :func:`code_identifier` never returns (besides Python keywords): it appends ``_`` to them."""
+
+
 def code_identifier(text: str) -> str:
     """A Python identifier made of ``[a-z0-9_]`` from any text (not reversible, never a keyword)."""
     ident = re.sub(r"[^a-z0-9_]", "_", text.lower()).strip("_") or "x"
     if ident[0].isdigit():
         ident = "n" + ident
-    if keyword.iskeyword(ident) or ident in {"posx", "movel", "wait", "user", "ref"}:
+    if keyword.iskeyword(ident) or ident in CODE_AVOIDED:
         ident += "_"
     return ident
 

@@ -7,7 +7,7 @@ import pytest
 from onedemo.errors import InputError
 from onedemo.scene.network import Triplet
 from onedemo.traces.learn import transitions_of
-from onedemo.traces.reader import read_problem, read_signature, read_trajectory
+from onedemo.traces.reader import read_problem, read_signature, read_trajectory, type_ancestors
 
 DATA = Path(__file__).parents[1] / "data" / "traces"
 
@@ -38,7 +38,7 @@ def test_a_problem_gives_each_object_its_type() -> None:
 def test_a_signature_gives_the_hierarchy_predicates_and_parameters() -> None:
     sig = read_signature(DATA / "tpp" / "domain.pddl")
     assert sig.types["market"] == "place"
-    assert sig.ancestors("depot") == ["depot", "place", "object"]
+    assert type_ancestors("depot", sig.types) == ["depot", "place", "object"]
     assert sig.predicates["next"] == (("l1", "level"), ("l2", "level"))
     assert [v for v, _ in sig.actions["load"]] == ["g", "t", "m", "l1", "l2", "l3", "l4"]
 

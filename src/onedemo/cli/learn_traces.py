@@ -14,8 +14,7 @@ from pathlib import Path
 from onedemo.cli.output import Output, add_output_arguments, said
 from onedemo.jsonfile import write_atomic
 from onedemo.traces.domain_text import format_learned_domain
-from onedemo.traces.learn import learn_domain, transitions_of
-from onedemo.traces.reader import read_problem, read_signature, read_trajectory
+from onedemo.traces.learn import learn_files
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -43,11 +42,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Learns the domain and writes it."""
     output = Output.of(args)
-    signature = read_signature(args.signature) if args.signature else None
-    trajectories = [read_trajectory(p) for p in args.trajectories]
-    problems = [read_problem(p) for p in args.problems]
-    transitions = transitions_of(trajectories, problems, signature)
-    domain = learn_domain(transitions, signature, args.method, inequalities=not args.no_inequalities)
+    domain = learn_files(
+        args.trajectories, args.problems, args.signature, args.method, inequalities=not args.no_inequalities
+    )
     text = format_learned_domain(domain)
     write_atomic(args.out, text)
     output.document(

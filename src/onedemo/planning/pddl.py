@@ -174,13 +174,14 @@ def format_action_model(action: Action) -> list[str]:
     return [
         f"  (:action {action.name}",
         f"    :parameters ({params})",
-        f"    :precondition {_conjunction(pre)}",
-        f"    :effect {_conjunction(effects)}",
+        f"    :precondition {conjunction(pre)}",
+        f"    :effect {conjunction(effects)}",
         "  )",
     ]
 
 
-def _conjunction(literals: list[str]) -> str:
+def conjunction(literals: list[str]) -> str:
+    """``(and …)`` of the literals' PDDL texts, ``(and)`` when there are none."""
     if not literals:
         return "(and)"
     return "(and " + " ".join(literals) + ")"

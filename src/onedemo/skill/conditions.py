@@ -18,10 +18,10 @@ planner then uses the skill while the gripper holds another cube. With the agent
 ε_NoI(Π=) keeps ``is_gripper_empty(g)``. A skill that grasps or releases has the gripper in Π± already, so
 atomic demonstrations give the same conditions under both methods.
 
-Symbolic trajectories (:mod:`onedemo.traces`) name the objects an action takes: under :data:`LABELLED` every
-labelled object (and every constant of the domain) is a node of interest, as the gripper is under the default
-method. ``board(f0, p2)`` only adds ``boarded(p2)``; with ``f0`` a node of interest, ``lift_at(f0)`` and
-``origin(p2, f0)`` (in Π=) become preconditions, as the planner needs them to be.
+Symbolic trajectories (:mod:`onedemo.traces`) name the objects an action takes: every labelled object the caller
+passes (and every constant of the domain) is a node of interest, as the gripper is under the default method; a
+demonstration passes none. ``board(f0, p2)`` only adds ``boarded(p2)``; with ``f0`` a node of interest,
+``lift_at(f0)`` and ``origin(p2, f0)`` (in Π=) become preconditions, as the planner needs them to be.
 """
 
 from __future__ import annotations
@@ -64,7 +64,6 @@ class Method:
             part in the frame Fig. 5 picks for it.
         refine: A further demonstration of a known skill (the same effects up to renaming) refines it
             (:mod:`onedemo.skill.refine`) instead of adding a copy.
-        labelled: Every object an action label names is a node of interest (symbolic trajectories).
     """
 
     name: Literal["paper", "default"] = "paper"
@@ -74,7 +73,6 @@ class Method:
     agent: bool = False
     piecewise: bool = False
     refine: bool = False
-    labelled: bool = False
 
     @property
     def label(self) -> str:
@@ -88,10 +86,6 @@ PAPER = Method()
 DEFAULT = Method(name="default", agent=True, piecewise=True, refine=True)
 """onedemo's default: the paper's rules, the gripper always a node of interest, non-atomic motion piecewise,
 further demonstrations refining known skills."""
-
-LABELLED = Method(name="default", refine=True, labelled=True)
-"""The default method for symbolic trajectories: the paper's rules, every labelled object a node of interest,
-further transitions of an action refining its schema."""
 
 METHODS = {"default": DEFAULT, "paper": PAPER}
 """The methods a user can choose, by name."""
@@ -111,14 +105,12 @@ def conditions(
         pi: The Π sets.
         method: The paper's rule by default; the default method or an alternative of Table 2.
         agent: The gripper's node, a node of interest whenever ``method.agent``.
-        labelled: The objects an action label names (and the domain's constants), nodes of interest whenever
-            ``method.labelled``.
+        labelled: The objects an action label names (and the domain's constants), always nodes of interest; none
+            for a demonstration.
     """
-    noi = nodes_of_interest(pi)
+    noi = nodes_of_interest(pi) | frozenset(labelled)
     if method.agent and agent is not None:
         noi = noi | {agent}
-    if method.labelled:
-        noi = noi | frozenset(labelled)
     if method.preconditions == "noi":
         invariant = frozenset(t for t in pi.same if set(t.nodes) <= noi)
     elif method.preconditions == "all":

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cached_property
 from itertools import combinations, product
 
 from onedemo.names import code_identifier
@@ -109,9 +110,14 @@ class Binding:
             choices.append(options)
         return frozenset(Literal(triplet.label, args, negated, origin) for args in product(*choices))
 
+    @cached_property
+    def _object_of(self) -> Mapping[str, str]:
+        """Variable → the object bound to it, built once (:meth:`ground` runs per literal and transition)."""
+        return dict(zip(self.variables, self.objects, strict=True))
+
     def ground(self, lit: Literal) -> Triplet:
         """The triplet a lifted literal stands for under this binding (constants stay themselves)."""
-        of = dict(zip(self.variables, self.objects, strict=True))
+        of = self._object_of
         return Triplet(lit.label, tuple(of.get(a, a) for a in lit.args))
 
 

@@ -12,6 +12,7 @@ their on-disk form, written by :meth:`Skill.to_json` and read back and validated
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass, field
 from typing import Any
 from typing import Literal as TypingLiteral
@@ -47,9 +48,13 @@ class Literal:
     negated: bool = False
     origin: Origin = "pi_same"
 
-    def pddl(self) -> str:
-        """The literal in PDDL with ``?`` variables."""
-        atom = "(" + " ".join((self.label, *(f"?{a}" for a in self.args))) + ")"
+    def pddl(self, constants: Collection[str] = ()) -> str:
+        """The literal in PDDL with ``?`` variables.
+
+        Args:
+            constants: Arguments that are constants of the domain, written without ``?``.
+        """
+        atom = "(" + " ".join((self.label, *(a if a in constants else f"?{a}" for a in self.args))) + ")"
         return f"(not {atom})" if self.negated else atom
 
     @property

@@ -19,7 +19,7 @@ import re
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
 
-from onedemo.names import CODE_RESERVED
+from onedemo.names import CODE_AVOIDED, CODE_RESERVED
 from onedemo.skill.model import (
     BRANCHES,
     CAUSES,
@@ -37,7 +37,6 @@ from onedemo.skill.model import (
     UserEdit,
 )
 from onedemo.skill.record_checks import (
-    CODE_AVOIDED,
     MISSING,
     RecordError,
     check_bool,

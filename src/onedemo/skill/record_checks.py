@@ -27,10 +27,9 @@ from datetime import datetime
 from typing import Any, TypeVar
 
 from onedemo.geometry import Pose, check_pose
+from onedemo.names import CODE_AVOIDED
 
 _CODE_NAME = re.compile(r"[a-z][a-z0-9_]*")
-CODE_AVOIDED = frozenset({"posx", "movel", "wait", "user", "ref"})
-"""The names :func:`onedemo.names.code_identifier` never returns (besides Python keywords)."""
 _PDDL_CONNECTIVES = frozenset({"and", "or", "not", "imply", "exists", "forall", "when", "either"})
 _UNSAFE_CATEGORIES = frozenset({"Cc", "Cf", "Cs", "Zl", "Zp"})
 """Control, format, surrogate and line or paragraph separator characters: they can end a comment's line."""

@@ -7,8 +7,9 @@ renaming of parameters that keeps each parameter's type maps the new skill's eff
 (:func:`effect_renaming`). :func:`refine` then keeps the known skill's name, parameters, frame and motion, and
 its preconditions and inequalities that the new demonstration supports too (under the renaming); the others
 are dropped and reported. The refined skill carries the provenance of both demonstrations, so a skill taught
-N times says so, and the teacher's edits of the known skill (:func:`onedemo.skill.edits.apply_edits`): a
-precondition the teacher struck out stays struck. A demonstration whose effects differ is not this skill:
+N times says so, and the teacher's edits of the known skill, unchanged: a precondition the teacher struck out
+is no precondition of the known skill (:func:`onedemo.skill.edits.apply_edits` removed it), and refinement only
+keeps some of those, so it stays struck. A demonstration whose effects differ is not this skill:
 :func:`effect_difference` says how.
 
 Transitions of one action label in a symbolic trajectory are the same skill by construction: the label names
@@ -35,7 +36,6 @@ from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 
 from onedemo.scene.network import Triplet
-from onedemo.skill.edits import apply_edits
 from onedemo.skill.lift import LabelledLift
 from onedemo.skill.model import Literal, Skill
 
@@ -80,13 +80,12 @@ def refine(known: Skill, new: Skill, mapping: dict[str, str]) -> Refinement:
     dropped = tuple(lit for lit in known.preconditions if lit not in kept)
     pairs = {frozenset((mapping[a], mapping[b])) for a, b in new.inequalities}
     unequal = tuple(pair for pair in known.inequalities if frozenset(pair) in pairs)
-    refined = replace(
+    skill = replace(  # keeps known.edits: kept holds no struck precondition, as known.preconditions holds none
         known,
         preconditions=kept,
         inequalities=unequal,
         provenance=(*known.provenance, *new.provenance),
     )
-    skill = apply_edits(refined, known.edits)
     return Refinement(skill, dropped, tuple(pair for pair in known.inequalities if pair not in unequal))
 
 
@@ -166,17 +165,19 @@ def refine_labelled(
     kept_pre = supported or set()
     first = {lit.key for lit in lifts[0].preconditions}
 
-    adds = [lit for lift in lifts for _, readings in lift.add for lit in sorted(readings)]
+    adds = sorted({lit.key: lit for lift in lifts for _, readings in lift.add for lit in readings}.values())
     kept_adds = [
         lit for lit in adds if all(lift.binding.ground(lit) in state for lift, state in zip(lifts, after, strict=True))
     ]
+    put_back = [{lift.binding.ground(a) for a in kept_adds} for lift in lifts]
+    verdict: dict[Key, bool] = {}
 
     def contradicted(lit: Literal) -> bool:
         if not lit.negated:
             return any(lift.binding.ground(lit) not in state for lift, state in zip(lifts, after, strict=True))
-        for lift, state in zip(lifts, after, strict=True):
+        for lift, state, added in zip(lifts, after, put_back, strict=True):
             ground = lift.binding.ground(lit)
-            if ground in state and all(lift.binding.ground(a) != ground for a in kept_adds):
+            if ground in state and ground not in added:
                 return True  # true after, and no add effect put it back (an add wins over a delete)
         return False
 
@@ -185,7 +186,9 @@ def refine_labelled(
         for _, readings in (*lift.add, *lift.delete):
             for lit in sorted(readings):
                 literal.setdefault(lit.key, lit)
-                if not contradicted(lit):
+                if lit.key not in verdict:
+                    verdict[lit.key] = contradicted(lit)
+                if not verdict[lit.key]:
                     effects.add(lit.key)
     changes = [
         (triplet, sorted(lit.key for lit in readings if lit.key in effects))

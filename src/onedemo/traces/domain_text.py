@@ -12,7 +12,7 @@ changes nothing: unified-planning writes an action without an effect in a form F
 
 from __future__ import annotations
 
-from onedemo.skill.model import Literal
+from onedemo.planning.pddl import conjunction
 from onedemo.traces.learn import RULES, LearnedAction, LearnedDomain
 from onedemo.traces.reader import OBJECT
 
@@ -49,7 +49,7 @@ def format_learned_domain(domain: LearnedDomain) -> str:
         lines.append(f"    ({label}{args})")
     lines.append("  )")
     for action in actions:
-        lines.extend(_action_lines(action))
+        lines.extend(_action_lines(action, frozenset(domain.constants)))
     lines.append(")")
     return "\n".join(lines) + "\n"
 
@@ -58,13 +58,13 @@ def _arg_name(i: int) -> str:
     return chr(ord("a") + i) if i < 26 else f"a{i}"
 
 
-def _action_lines(action: LearnedAction) -> list[str]:
-    variables = {v for v, _ in action.parameters}
+def _action_lines(action: LearnedAction, constants: frozenset[str]) -> list[str]:
+    constants -= {v for v, _ in action.parameters}  # a variable named as a constant stays a variable
     schema = action.schema
-    pre = [_literal(lit, variables) for lit in schema.preconditions]
+    pre = [lit.pddl(constants) for lit in schema.preconditions]
     pre += [f"(= ?{a} ?{b})" for a, b in schema.equalities]
     pre += [f"(not (= ?{a} ?{b}))" for a, b in schema.inequalities]
-    effects = [_literal(lit, variables) for lit in schema.effects]
+    effects = [lit.pddl(constants) for lit in schema.effects]
     params = " ".join(f"?{v} - {t}" for v, t in action.parameters)
     out = [f"  ; {action.name}: {schema.transitions} transition(s); rules: {', '.join(action.rules)}"]
     out += [f"  ;   {note}" for note in action.notes]
@@ -72,22 +72,13 @@ def _action_lines(action: LearnedAction) -> list[str]:
         again = next((lit for lit in schema.preconditions if not lit.negated), None)
         if again is None:
             return [*out, f"  ;   {action.name} has no effect and no precondition to restate: not written"]
-        effects = [_literal(again, variables)]
+        effects = [again.pddl(constants)]
         out.append(f"  ;   no effect learned: it restates its precondition {effects[0]}, which changes nothing")
     out += [
         f"  (:action {action.name}",
         f"    :parameters ({params})",
-        f"    :precondition {_conjunction(pre)}",
-        f"    :effect {_conjunction(effects)}",
+        f"    :precondition {conjunction(pre)}",
+        f"    :effect {conjunction(effects)}",
         "  )",
     ]
     return out
-
-
-def _literal(lit: Literal, variables: set[str]) -> str:
-    atom = "(" + " ".join((lit.label, *(f"?{a}" if a in variables else a for a in lit.args))) + ")"
-    return f"(not {atom})" if lit.negated else atom
-
-
-def _conjunction(literals: list[str]) -> str:
-    return "(and " + " ".join(literals) + ")" if literals else "(and)"

@@ -39,17 +39,28 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from itertools import product
+from pathlib import Path
 from typing import Literal as TypingLiteral
 
 from onedemo.errors import InputError
 from onedemo.frozen import FrozenMap
 from onedemo.scene.network import Triplet
-from onedemo.skill.conditions import LABELLED, PAPER, conditions
+from onedemo.skill.conditions import PAPER, conditions
 from onedemo.skill.diff import pi_sets
 from onedemo.skill.lift import Binding, lift_labelled, variable_names
 from onedemo.skill.model import Literal
 from onedemo.skill.refine import LabelledSchema, refine_labelled
-from onedemo.traces.reader import OBJECT, Label, Problem, Signature, Trajectory, type_ancestors
+from onedemo.traces.reader import (
+    OBJECT,
+    Label,
+    Problem,
+    Signature,
+    Trajectory,
+    read_problem,
+    read_signature,
+    read_trajectory,
+    type_ancestors,
+)
 
 MethodName = TypingLiteral["default", "paper"]
 
@@ -134,13 +145,38 @@ def transitions_of(
             _check_label(label, trajectory.path, problem, types, signature)
             out.append(Transition(trajectory.states[k], label, trajectory.states[k + 1], trajectory.path, k, types))
         if signature is not None:
-            for state, line in zip(trajectory.states, trajectory.state_lines, strict=False):
+            for state, line in zip(trajectory.states, trajectory.state_lines, strict=True):
                 for fact in sorted(state):
                     if fact.label not in signature.predicates:
                         raise InputError(
                             trajectory.path, line, f"expected a predicate of {signature.path}, found {fact}"
                         )
     return out
+
+
+def learn_files(
+    trajectories: Sequence[Path],
+    problems: Sequence[Path],
+    signature: Path | None = None,
+    method: MethodName = "default",
+    inequalities: bool = True,
+) -> LearnedDomain:
+    """Reads the files and learns one schema per label (:func:`transitions_of`, :func:`learn_domain`).
+
+    Args:
+        trajectories: AMLGym trajectory files.
+        problems: The problems typing their objects: one per trajectory, in the same order, or one for all.
+        signature: A domain whose types, constants, predicates and action signatures the learned domain uses.
+        method: ``default`` or ``paper``.
+        inequalities: Whether to keep ``(not (= …))`` preconditions.
+
+    Raises:
+        InputError: A file does not parse, or the files do not fit together (:func:`transitions_of`).
+    """
+    declared = read_signature(signature) if signature is not None else None
+    read = [read_trajectory(p) for p in trajectories]
+    typed = [read_problem(p) for p in problems]
+    return learn_domain(transitions_of(read, typed, declared), declared, method, inequalities=inequalities)
 
 
 def _check_label(
@@ -199,11 +235,16 @@ def learn_domain(
             variables = variable_names(pos_types)
         variables = [v if v not in constants else f"{v}_" for v in variables]
         typed = dict(zip(variables, pos_types, strict=True))
+        candidates = (
+            _over_distinct(variables, typed, predicates, hierarchy, negated=True)
+            if method == "default" and absent_facts
+            else []
+        )
         lifts = []
         for tr in group:
             if method == "default":
                 binding = Binding(tuple(variables), tr.label.args, constants)
-                cond = conditions(pi_sets(tr.before, tr.after), LABELLED, labelled=(*tr.label.args, *constants))
+                cond = conditions(pi_sets(tr.before, tr.after), PAPER, labelled=(*tr.label.args, *constants))
             else:
                 seen: set[str] = set()
                 objects = []
@@ -213,17 +254,14 @@ def learn_domain(
                 binding = Binding(tuple(variables), tuple(objects), constants)
                 cond = conditions(pi_sets(tr.before, tr.after), PAPER)
             lift = lift_labelled(cond, binding)
-            if method == "default" and absent_facts:
-                absent = _absent(binding, tr, predicates, typed, hierarchy)
-                lift = replace(lift, preconditions=lift.preconditions | absent)
+            if candidates:
+                lift = replace(lift, preconditions=lift.preconditions | _absent(binding, tr, candidates))
             lifts.append(lift)
         schema = refine_labelled(lifts, [t.after for t in group], typed)
         if not inequalities:
             schema = replace(schema, inequalities=())
-        if method == "paper":
-            schema = replace(
-                schema, inequalities=_paper_inequalities(group[0], variables, typed) if inequalities else ()
-            )
+        elif method == "paper":
+            schema = replace(schema, inequalities=_paper_inequalities(group[0], variables, typed))
         actions.append(_action(name, variables, pos_types, schema, group, method, inequalities, absent_facts))
     unobserved = tuple(n for n in declared if n not in by_label)
     for name in unobserved if method == "default" else ():
@@ -282,13 +320,7 @@ def _unobserved(
 ) -> LearnedAction:
     """An action of the signature no transition shows: every literal over distinct parameters, no effect."""
     variables = [v for v, _ in parameters]
-    typed = dict(parameters)
-    pre = []
-    for label, arg_types in sorted(predicates.items()):
-        choices = [[v for v in variables if arg in type_ancestors(typed[v], hierarchy)] for arg in arg_types]
-        for args in product(*choices):
-            if len(set(args)) == len(args):
-                pre.append(Literal(label, tuple(args), False, "pi_same"))
+    pre = _over_distinct(variables, dict(parameters), predicates, hierarchy, negated=False)
     schema = LabelledSchema(tuple(variables), tuple(sorted(pre)), (), (), (), 0, 0, ())
     note = "no transition shows it: every literal over its parameters is a precondition, and it has no effect"
     return LearnedAction(name, parameters, schema, ("unobserved-actions",), (note,))
@@ -300,25 +332,28 @@ def _paper_inequalities(tr: Transition, variables: list[str], typed: Mapping[str
     return tuple((a, b) for i, (a, x) in enumerate(pairs) for b, y in pairs[i + 1 :] if typed[a] == typed[b] and x != y)
 
 
-def _absent(
-    binding: Binding,
-    tr: Transition,
-    predicates: Mapping[str, tuple[str, ...]],
+def _over_distinct(
+    variables: Sequence[str],
     typed: Mapping[str, str],
+    predicates: Mapping[str, tuple[str, ...]],
     hierarchy: Mapping[str, str],
-) -> frozenset[Literal]:
-    """Facts over distinct parameters (of fitting types) false before and after the transition, negated."""
-    out = set()
+    negated: bool,
+) -> list[Literal]:
+    """Every literal over distinct parameters of fitting types (from Π=), by predicate."""
+    out = []
     for label, arg_types in sorted(predicates.items()):
-        choices = [[v for v in binding.variables if arg in type_ancestors(typed[v], hierarchy)] for arg in arg_types]
+        choices = [[v for v in variables if arg in type_ancestors(typed[v], hierarchy)] for arg in arg_types]
         for args in product(*choices):
-            if len(set(args)) < len(args):
-                continue
-            lit = Literal(label, tuple(args), True, "pi_same")
-            ground = binding.ground(lit)
-            if ground not in tr.before and ground not in tr.after:
-                out.add(lit)
-    return frozenset(out)
+            if len(set(args)) == len(args):
+                out.append(Literal(label, tuple(args), negated, "pi_same"))
+    return out
+
+
+def _absent(binding: Binding, tr: Transition, candidates: Sequence[Literal]) -> frozenset[Literal]:
+    """The negated ``candidates`` (:func:`_over_distinct`) whose facts were false before and after the transition."""
+    return frozenset(
+        lit for lit in candidates if (ground := binding.ground(lit)) not in tr.before and ground not in tr.after
+    )
 
 
 def _hierarchy(transitions: Sequence[Transition], signature: Signature | None) -> dict[str, str]:

@@ -42,12 +42,15 @@ class Label:
 
 @dataclass(frozen=True)
 class Trajectory:
-    """States and the actions between them: ``actions[i]`` leads from ``states[i]`` to ``states[i + 1]``."""
+    """States and the actions between them: ``actions[i]`` leads from ``states[i]`` to ``states[i + 1]``.
+
+    ``state_lines[i]`` is the line ``states[i]`` starts on.
+    """
 
     path: str
     states: tuple[frozenset[Triplet], ...]
     actions: tuple[Label, ...]
-    state_lines: tuple[int, ...] = ()
+    state_lines: tuple[int, ...]
 
 
 @dataclass(frozen=True)
@@ -78,10 +81,6 @@ class Signature:
     constants: Mapping[str, str]
     predicates: Mapping[str, tuple[tuple[str, str], ...]]
     actions: Mapping[str, tuple[tuple[str, str], ...]]
-
-    def ancestors(self, pddl_type: str) -> list[str]:
-        """``pddl_type`` and every type above it, up to ``object``."""
-        return type_ancestors(pddl_type, self.types)
 
 
 def read_trajectory(path: Path) -> Trajectory:
