@@ -11,11 +11,10 @@ from pathlib import Path
 import pytest
 
 from onedemo.app.learn import learn_into_library
-from onedemo.cli import error_line
 from onedemo.cli import plan as plan_command
 from onedemo.demo.log import write_log
 from onedemo.demo.synthetic import KinematicTeacher
-from onedemo.errors import InputError
+from onedemo.errors import InputError, error_line
 from onedemo.frozen import FrozenMap
 from onedemo.geometry import TOOL_DOWN, Pose
 from onedemo.names import PDDL_KEYWORDS
