@@ -107,6 +107,21 @@ def test_goal_facts_are_checked_against_the_domain(tmp_path: Path, capsys: pytes
     assert main([*base, "--goal-facts", "(and (not (is_occupying_spot red spot_2)) (is_holding gripper red))"]) == 0
 
 
+@pytest.mark.parametrize(
+    "facts", ["(" * 10_000 + ")" * 10_000, "(not " * 10_000 + "(is_stacked_on red green)" + ")" * 10_000]
+)
+def test_goal_facts_nested_ten_thousand_deep_are_one_line_of_bad_input(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], facts: str
+) -> None:
+    teach(tmp_path)
+    now, _ = _scenes(tmp_path, 1, 0)
+    argv = ["plan", "--library", str(tmp_path / "lib"), "--init", str(now), "--out", str(tmp_path / "o")]
+    assert main([*argv, "--goal-facts", facts]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: --goal-facts: expected facts nested at most 8 parentheses deep")
+    assert err.count("\n") == 1
+
+
 def test_no_goal_at_all_is_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     teach(tmp_path)
     now, _ = _scenes(tmp_path, 1, 0)

@@ -5,7 +5,8 @@ The text is a sequence of literals, optionally wrapped in one ``(and …)``; a l
 for a quote) and names an object either by its PDDL name or by its original name. Every literal is checked:
 the predicate must be one of the domain's, the arity must match, every object must exist and be of a type
 the predicate accepts. Any failure is a :class:`onedemo.errors.GoalError` saying what was expected and what
-was found.
+was found. Parentheses nest at most :data:`MAX_DEPTH` deep, so a hostile text is refused in one pass, never
+by exhausting the stack.
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ from onedemo.planning.pddl import Domain
 from onedemo.planning.problem import Fact
 
 SOURCE = "--goal-facts"
+MAX_DEPTH = 8
+"""Parentheses nest at most this deep: ``(and (not (fact)))`` needs three; deeper text is refused, not parsed."""
 _TOKEN = re.compile(r'\s*(?:(\()|(\))|"((?:[^"\\]|\\.)*)"|([^\s()"]+))')
 
 Tree = str | list["Tree"]
@@ -56,6 +59,13 @@ def _parse(text: str, source: str) -> list[Tree]:
             raise GoalError(source, 0, f"expected a fact, found {text[position:]!r}")
         position = match.end()
         if match.group(1):
+            if len(stack) > MAX_DEPTH:
+                raise GoalError(
+                    source,
+                    0,
+                    f"expected facts nested at most {MAX_DEPTH} parentheses deep, like (and (not (fact))), "
+                    f"found deeper nesting at character {match.start(1) + 1}",
+                )
             stack.append([])
         elif match.group(2):
             if len(stack) == 1:
