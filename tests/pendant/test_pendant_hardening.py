@@ -18,6 +18,7 @@ import httpx
 import pytest
 from fastapi import FastAPI
 
+from onedemo.pendant.routes.streams import VIDEO_BUDGET_FPS, VIDEO_FPS
 from pendant.driver import TOKEN, Api, http_exchange, request_bytes, teach_four
 
 GOALS = (
@@ -96,6 +97,37 @@ def test_sixty_open_streams_leave_the_controls_answering_at_once(served: tuple[F
     # the jog's own physics and images share the two cores with thirty video streams, so it gets more room
     assert max(late[k] for k in ("state", "start", "waypoint", "stop")) < 0.5, (late, alone)
     assert late["jog"] < 1.5, (late, alone)
+
+
+def _frames_per_stream(port: int, count: int, seconds: float) -> list[int]:
+    """Images each of ``count`` open ``/api/video`` streams delivers in ``seconds`` (after its first)."""
+    sockets = []
+    for _ in range(count):
+        sock = socket.create_connection(("127.0.0.1", port))
+        sock.sendall(f"GET /api/video?token={TOKEN} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n".encode())
+        sockets.append(sock)
+    received = [b""] * count
+    with selectors.DefaultSelector() as selector:
+        for i, sock in enumerate(sockets):
+            sock.setblocking(False)
+            selector.register(sock, selectors.EVENT_READ, i)
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            for key, _ in selector.select(0.1):
+                with contextlib.suppress(BlockingIOError):
+                    received[key.data] += key.fileobj.recv(1 << 20)  # type: ignore[union-attr]
+    for sock in sockets:
+        sock.close()
+    return [r.count(b"--frame\r\n") - 1 for r in received]
+
+
+def test_many_video_streams_share_a_budget_of_images_and_each_keeps_moving(served: tuple[FastAPI, int]) -> None:
+    _, port = served
+    frames = _frames_per_stream(port, 40, 3.0)
+    # forty streams at 30 images a second would send 3,600 images; together they get the budget's 240 a second
+    assert sum(frames) <= 1.25 * VIDEO_BUDGET_FPS * 3.0, frames
+    assert min(frames) >= 3, frames  # every viewer's image still moves: 6 a second each
+    assert sorted(frames)[20] <= VIDEO_FPS * 3.0 / 3, frames  # a third of the rate of a lone stream, or less
 
 
 def test_streams_beyond_the_cap_are_refused_with_503(served: tuple[FastAPI, int]) -> None:

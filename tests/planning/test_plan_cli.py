@@ -118,7 +118,7 @@ def test_goal_facts_nested_ten_thousand_deep_are_one_line_of_bad_input(
     argv = ["plan", "--library", str(tmp_path / "lib"), "--init", str(now), "--out", str(tmp_path / "o")]
     assert main([*argv, "--goal-facts", facts]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("error: --goal-facts: expected facts nested at most 8 parentheses deep")
+    assert err.startswith("error: --goal-facts: expected facts nested at most 64 parentheses deep")
     assert err.count("\n") == 1
 
 

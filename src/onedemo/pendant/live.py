@@ -3,7 +3,8 @@
 The physics thread publishes into a :class:`Hub`; each stream (``/api/live`` server-sent events, ``/api/video``
 motion JPEG) waits on it for anything newer than what it sent last. A hub keeps only the latest state and the latest
 frame, each with a sequence number, so a slow reader skips to the newest instead of falling behind, and the thread
-that publishes never waits for a reader. Streams are coroutines on the server's event loop, not threads: each loop
+that publishes never waits for a reader. A state is encoded as its server-sent event once, when it is published,
+not once per reader. Streams are coroutines on the server's event loop, not threads: each loop
 that has readers registers one :class:`LoopSignal`, a future that the publishing thread resolves through
 ``call_soon_threadsafe`` (once per loop and publish, however many readers wait on it, and not again while a wake-up
 is pending), after which each reader takes the latest item. A thousand readers thus cost the physics thread one
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 import asyncio
 import io
+import json
 import threading
 from typing import Any
 
@@ -61,6 +63,7 @@ class Hub:
         self._changed = threading.Condition()
         self._state: dict[str, Any] | None = None
         self._state_seq = 0
+        self._event = b""
         self._frame: bytes | None = None
         self._frame_seq = 0
         self._signals: dict[asyncio.AbstractEventLoop, LoopSignal] = {}
@@ -79,6 +82,14 @@ class Hub:
         """The latest state and its number, without waiting."""
         with self._changed:
             return self._state_seq, self._state
+
+    def latest_event(self) -> tuple[int, bytes]:
+        """The latest state as one server-sent event (``data: {json}``, encoded once for every reader) and its number.
+
+        The bytes are empty before the first state.
+        """
+        with self._changed:
+            return self._state_seq, self._event
 
     def latest_frame(self) -> tuple[int, bytes | None]:
         """The latest frame and its number, without waiting."""
@@ -102,6 +113,7 @@ class Hub:
         with self._changed:
             self._state_seq += 1
             self._state = {**doc, "seq": self._state_seq}
+            self._event = b"data: " + json.dumps(self._state).encode() + b"\n\n"
             self._wake()
 
     def publish_frame(self, jpeg: bytes) -> None:

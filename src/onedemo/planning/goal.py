@@ -20,8 +20,8 @@ from onedemo.planning.pddl import Domain
 from onedemo.planning.problem import Fact
 
 SOURCE = "--goal-facts"
-MAX_DEPTH = 8
-"""Parentheses nest at most this deep: ``(and (not (fact)))`` needs three; deeper text is refused, not parsed."""
+MAX_DEPTH = 64
+"""Parentheses nest at most this deep, as at the pendant: ``(and (not (fact)))`` needs three; deeper text is refused."""
 _TOKEN = re.compile(r'\s*(?:(\()|(\))|"((?:[^"\\]|\\.)*)"|([^\s()"]+))')
 
 Tree = str | list["Tree"]

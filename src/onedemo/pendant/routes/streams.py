@@ -8,13 +8,16 @@ Each stream starts with the latest item at once (the page draws without waiting:
 then sends each newer state, skipping to the newest when a reader is slow, and a comment every
 :data:`KEEPALIVE_S` seconds of quiet, so a closed page is noticed. ``/api/video`` sends the newest image
 :data:`VIDEO_FPS` times a second on a schedule, as a camera does — the same image again while the cell stands
-still — each part numbered by its image (``X-Frame``), so a client can tell new images from repeated ones.
+still — each part numbered by its image (``X-Frame``), so a client can tell new images from repeated ones. The
+video streams of a server share :data:`VIDEO_BUDGET_FPS` images a second: up to eight streams get 30 each, more
+share the budget (a hundred open videos get 2.4 each), so a room full of viewers cannot take the processor from
+the controls. Each state is encoded once for every ``/api/live`` reader
+(:meth:`~onedemo.pendant.live.Hub.latest_event`).
 """
 
 from __future__ import annotations
 
 import asyncio
-import json
 from collections.abc import AsyncIterator, Iterator
 from contextlib import contextmanager
 
@@ -28,6 +31,8 @@ from onedemo.pendant.routes import Current
 
 VIDEO_FPS = 30.0
 """Images a second ``/api/video`` sends: the newest one each time, the same again while the cell stands still."""
+VIDEO_BUDGET_FPS = 240.0
+"""Images a second all ``/api/video`` streams of a server send together (:data:`VIDEO_FPS` each up to eight)."""
 CATCH_UP_S = 1.0
 """How far behind its schedule a video stream catches up (a longer stall starts the schedule afresh)."""
 MAX_STREAMS = 256
@@ -48,6 +53,7 @@ class StreamCount:
     def __init__(self, cap: int = MAX_STREAMS) -> None:
         self.cap = cap
         self.open = 0
+        self.videos = 0
 
     def admit(self) -> None:
         """Refuses a stream beyond the cap.
@@ -61,13 +67,19 @@ class StreamCount:
             )
 
     @contextmanager
-    def held(self) -> Iterator[None]:
-        """Counts one stream while the block runs."""
+    def held(self, video: bool = False) -> Iterator[None]:
+        """Counts one stream (and one video, with ``video``) while the block runs."""
         self.open += 1
+        self.videos += video
         try:
             yield
         finally:
             self.open -= 1
+            self.videos -= video
+
+    def video_period_s(self) -> float:
+        """Seconds between two images of one video stream: 1/30 s, or the budget's share when many are open."""
+        return max(1.0 / VIDEO_FPS, self.videos / VIDEO_BUDGET_FPS)
 
 
 def _count(request: Request) -> StreamCount:
@@ -100,28 +112,28 @@ async def video(request: Request, s: Current, max_frames: int = 0) -> StreamingR
     return StreamingResponse(_frames(s.hub, count, max_frames), media_type="multipart/x-mixed-replace; boundary=frame")
 
 
-async def _events(hub: Hub, count: StreamCount, max_events: int) -> AsyncIterator[str]:
+async def _events(hub: Hub, count: StreamCount, max_events: int) -> AsyncIterator[bytes]:
     with count.held():
         signal = hub.signal()
         seq, sent, quiet = 0, 0, 0.0
         while not hub.closed and (max_events <= 0 or sent < max_events):
-            latest_seq, latest = hub.latest_state()
-            if latest is not None and latest_seq > seq:
+            latest_seq, event = hub.latest_event()
+            if event and latest_seq > seq:
                 seq, sent, quiet = latest_seq, sent + 1, 0.0
-                yield f"data: {json.dumps(latest)}\n\n"
+                yield event
                 continue
             await signal.wait(WAIT_S)
-            if hub.latest_state()[0] == seq:
+            if hub.latest_event()[0] == seq:
                 quiet += WAIT_S
                 if quiet >= KEEPALIVE_S:
                     quiet = 0.0
-                    yield ": keepalive\n\n"
+                    yield b": keepalive\n\n"
 
 
 async def _frames(hub: Hub, count: StreamCount, max_frames: int) -> AsyncIterator[bytes]:
-    with count.held():
+    with count.held(video=True):
         signal, loop = hub.signal(), asyncio.get_running_loop()
-        period, sent = 1.0 / VIDEO_FPS, 0
+        sent = 0
         due = loop.time()
         while not hub.closed and (max_frames <= 0 or sent < max_frames):
             seq, jpeg = hub.latest_frame()
@@ -134,7 +146,8 @@ async def _frames(hub: Hub, count: StreamCount, max_frames: int) -> AsyncIterato
                 seq,
             )
             yield head + jpeg + b"\r\n"
-            due += period  # on a schedule: late sends are made up, a stall of a second or more starts it afresh
+            # on a schedule: late sends are made up, a stall of a second or more starts it afresh
+            due += count.video_period_s()
             delay = due - loop.time()
             if delay < -CATCH_UP_S:
                 due = loop.time()
