@@ -4,6 +4,8 @@ folder, JSON on stdout."""
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -149,3 +151,17 @@ def test_results_go_to_stdout_and_notes_to_stderr(cell: Path, capsys: pytest.Cap
     assert "wrote" in captured.err
     assert _plan(cell, FACTS, "-q") == 0
     assert capsys.readouterr().err == ""
+
+
+def test_a_command_loads_only_its_own_module_so_show_starts_without_physics_or_a_web_server() -> None:
+    probe = (
+        "import sys\n"
+        "from onedemo.cli import main\n"
+        "try:\n"
+        "    main(['show', '--help'])\n"
+        "except SystemExit:\n"
+        "    pass\n"
+        "print(sorted(m for m in ('mujoco', 'fastapi', 'uvicorn', 'distributed', 'cv2') if m in sys.modules))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, check=True)
+    assert done.stdout.splitlines()[-1] == "[]"

@@ -3,7 +3,9 @@
 Each subcommand module has ``add_arguments(parser)`` and ``run(args) -> int``; :data:`COMMANDS` lists them
 and feeds ``argparse``. Bad input surfaces as :class:`onedemo.errors.InputError` and is printed as one line
 ``error: <file>:<line>: <message>`` (``error: --argument: <message>`` for a command-line argument) with exit
-code 2, never a traceback. Every ``--help`` shows each option's default.
+code 2, never a traceback. Every ``--help`` shows each option's default. Only the module of the subcommand a
+command line names is imported (``onedemo show`` loads no physics, planner or web server), so a command starts in
+a fraction of a second.
 """
 
 from __future__ import annotations
@@ -43,22 +45,34 @@ class _DefaultsHelp(argparse.HelpFormatter):
         return f"{text} (default: %(default)s)"
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every registered subcommand."""
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser with every registered subcommand.
+
+    Args:
+        only: A subcommand whose options alone are read: the other subcommands are listed (with their help line)
+            but their modules, and what those import, are not loaded.
+    """
     parser = argparse.ArgumentParser(prog="onedemo", description="Teach a robot a skill with one demonstration.")
     parser.add_argument("--version", action="version", version=f"onedemo {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, help_text in COMMANDS.items():
-        module = importlib.import_module(f"onedemo.cli.{name.replace('-', '_')}")
         command = sub.add_parser(name, help=help_text, description=help_text, formatter_class=_DefaultsHelp)
-        module.add_arguments(command)
-        command.set_defaults(run=module.run)
+        if only is None or name == only:
+            module = importlib.import_module(f"onedemo.cli.{name.replace('-', '_')}")
+            module.add_arguments(command)
+            command.set_defaults(run=module.run)
     return parser
+
+
+def _command(argv: Sequence[str]) -> str:
+    """The subcommand ``argv`` names (its first word that is one), or ``""`` when it names none."""
+    return next((word for word in argv if word in COMMANDS), "")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line and returns the exit code."""
-    args = build_parser().parse_args(argv)
+    words = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser(_command(words)).parse_args(words)
     try:
         code: int = args.run(args)
     except InputError as err:
