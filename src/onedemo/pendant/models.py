@@ -50,6 +50,14 @@ class MoveAbove(_Body):
     y: Coordinate | None = None
 
 
+class Drag(_Body):
+    """A drag of the TCP towards the point ``(x, y, z)`` of the world, in metres (its orientation kept)."""
+
+    x: Coordinate
+    y: Coordinate
+    z: Coordinate
+
+
 class Gripper(_Body):
     """The gripper's wanted state."""
 

@@ -13,8 +13,10 @@ wall-clock time it also renders the image into the :class:`~onedemo.pendant.live
 ``1 / max_fps`` (so the jitter of the samples does not skip every other frame; a renderer that falls more than a
 period behind starts the schedule afresh). With ``pace`` 1 the
 thread sleeps so that simulated time follows the wall clock (a person sees the motion as it happens); 0 runs as
-fast as it can. **A real cell** (:mod:`onedemo.pendant.watched`): a cell a camera watches stands in for the
-physics cell; the thread then looks at it whenever no job waits.
+fast as it can. The cell is built with the session's robot cell (``--cell``: the arm's base, joint limits and
+speeds, the TCP offset), so the arm the teacher guides is the one the programs are written for. **A real cell**
+(:mod:`onedemo.pendant.watched`): a cell a camera watches stands in for the physics cell; the thread then looks
+at it whenever no job waits.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from onedemo.scene.network import SemanticNetwork
 from onedemo.scene.predicates import PredicateSet
 from onedemo.scene.update import initial_network, update
 from onedemo.sim.cell import Cell
+from onedemo.sim.mjcf import CellConfig
 
 _T = TypeVar("_T")
 Listener = Callable[[Observation], None]
@@ -50,6 +53,7 @@ class PhysicsLoop:
         pace: Wall-clock seconds per simulated second.
         render: Whether to render images at all.
         watched: A real cell seen by a camera instead of the physics cell.
+        config: The physics cell's parameters and robot (the default cell's when ``None``).
     """
 
     def __init__(
@@ -61,8 +65,10 @@ class PhysicsLoop:
         pace: float,
         render: bool,
         watched: WatchedCell | None = None,
+        config: CellConfig | None = None,
     ) -> None:
         self.hub = hub
+        self.config = config
         self.predicates = predicates
         self.sample_hz, self.max_fps, self.pace, self.render = sample_hz, max_fps, pace, render
         self.watched = watched
@@ -119,7 +125,9 @@ class PhysicsLoop:
 
     def load(self, scene: Scene) -> None:
         """Builds the cell of ``scene`` (physics thread); the network starts afresh, the first image at once."""
-        self.cell: Cell | WatchedCell = self.watched if self.watched is not None else Cell.from_scene(scene)
+        self.cell: Cell | WatchedCell = (
+            self.watched if self.watched is not None else Cell.from_scene(scene, self.config)
+        )
         self.header = self.cell.header
         self.network: SemanticNetwork = initial_network(self.header)
         self._next_sample_s = 0.0

@@ -29,6 +29,30 @@ class State(_Answer):
     next: str = Field(description="the step the page's strip lights: start, move, waypoint, gripper, stop, plan, run")
     skills: int = Field(description="how many skills the library holds")
     seq: int = Field(description="the number of the latest state document streamed (this one's, or the one before)")
+    joints_deg: list[float] | None = Field(
+        description="the arm's joint position in degrees, joint 1 to 6 (posj order); null for a real cell"
+    )
+    arm: list[list[float]] = Field(
+        description="the arm's points [x, y, z] (base, shoulder, elbow, wrist, flange, tcp) by forward kinematics; "
+        "empty for a real cell"
+    )
+
+
+class DragLimit(_Answer):
+    """What stopped a drag short of its point."""
+
+    kind: str = Field(description="workspace, reach, joint_limit or singularity")
+    joint: int | None = Field(description="the joint (1 to 6) for a joint limit or a jump, else null")
+    value: float = Field(description="the joint's angle (°), the point's distance from the base (m), or 0")
+    limit: float = Field(description="the joint's limit (± °), the reach (m), or 0")
+
+
+class DragAnswer(State):
+    """The cell after a drag of the TCP, whether the arm reached the point, and why not."""
+
+    reached: bool = Field(description="whether the TCP reached the dragged point")
+    message: str = Field(description="one line for the teacher when it did not (empty when it did)")
+    limit: DragLimit | None = Field(description="what stopped the arm, if a limit did (null for a contact)")
 
 
 class Node(_Answer):
@@ -38,6 +62,16 @@ class Node(_Answer):
     kind: str = Field(description="gripper, object or spot")
     cls: str = Field(alias="class", description="its class, the PDDL type")
     size: list[float] = Field(description="its box in metres")
+
+
+class ArmInfo(_Answer):
+    """The simulated arm: its joints, their limits, its reach and its base."""
+
+    joints: list[str]
+    limits_deg: list[float] = Field(description="each joint's position limit, ± degrees")
+    reach_m: float = Field(description="the flange's farthest distance from the shoulder")
+    base: list[float] = Field(description="the base's position [x, y, z]")
+    points: list[str] = Field(description="the names of the state's arm points, in order")
 
 
 class Info(_Answer):
@@ -51,6 +85,7 @@ class Info(_Answer):
     render: bool = Field(description="whether there is a live image")
     mode: str = Field(description="simulation or camera")
     render_note: str | None = Field(description="why there is no live image, if there is none")
+    arm: ArmInfo | None = Field(description="the simulated arm, for the page's drawing; null for a real cell")
 
 
 class FrameCard(_Answer):

@@ -12,8 +12,13 @@ A :class:`Session` composes three parts and answers the API with them:
 After every sample the session publishes the state document (with the wall-clock time of the sample, so the
 page can measure how long a pose takes to reach its drawing) to the :class:`onedemo.pendant.live.Hub`.
 
-**Guiding** (:mod:`onedemo.pendant.motion`): jogs and moves are straight lines of the mocap gripper in physics,
-carrying what it holds, checked against the workspace first. **Plans and runs** (:mod:`onedemo.pendant.tasks`):
+**Guiding** (:mod:`onedemo.pendant.motion`): jogs and moves are the arm's straight ``movel`` lines in physics,
+carrying what it holds, checked against the workspace first; a protective stop on the way (out of reach, a joint
+limit, a contact) leaves the arm where it stopped and refuses the request with the controller's sentence. **The
+drag** (:mod:`onedemo.pendant.arm`) takes the TCP towards a point as far as the arm can go and says what stopped
+it. Every state carries the arm's joints and its points (forward kinematics) for the page's drawing.
+
+**Plans and runs** (:mod:`onedemo.pendant.tasks`):
 plan from the cell's current scene; run the plan's program on the live cell with every check, planning the same
 goal again first when the cell has changed since. Plans and runs are one at a time per session (a lock): they
 share the plan folder, and the validator and the program check are not made for several threads.
@@ -31,6 +36,8 @@ from typing import Any
 from onedemo.app.plan import CellFile
 from onedemo.demo.log_codec import EventKind, Record
 from onedemo.geometry import Pose
+from onedemo.pendant.arm import POINTS, arm_points, plan_drag
+from onedemo.pendant.documents import ArmInfo, DragDoc, InfoDoc, LiveDoc, StateDoc
 from onedemo.pendant.editing import LibraryEditor
 from onedemo.pendant.learner import Learner
 from onedemo.pendant.live import Hub
@@ -41,10 +48,14 @@ from onedemo.pendant.refused import PendantError
 from onedemo.pendant.scenes import same_state
 from onedemo.pendant.tasks import PlannedTask, plan_doc, plan_goal, run_plan
 from onedemo.pendant.watched import WatchedCell
+from onedemo.robot.kinematics import REACH_M
+from onedemo.robot.protocol import ProtectiveStop
 from onedemo.scene.files import Scene
 from onedemo.scene.model import Observation
 from onedemo.scene.predicates import default_predicates
+from onedemo.sim.arm import JOINT_NAMES
 from onedemo.sim.cell import Cell
+from onedemo.sim.mjcf import CellConfig as SimConfig
 from onedemo.view.network import layout
 
 PLAN_DIR = "plan"
@@ -111,7 +122,10 @@ class Session:
         self._plan: PlannedTask | None = None
         self._planning = threading.Lock()
         s = settings
-        self.physics = PhysicsLoop(self.hub, self.learner.predicates, s.sample_hz, s.max_fps, s.pace, s.render, watched)
+        config = SimConfig(robot=s.cell.config) if s.cell is not None else None  # the arm of --cell
+        self.physics = PhysicsLoop(
+            self.hub, self.learner.predicates, s.sample_hz, s.max_fps, s.pace, s.render, watched, config
+        )
         self.physics.listener = self._sampled
         self.physics.call(lambda: self.physics.load(scene))
 
@@ -136,12 +150,13 @@ class Session:
 
     # --- state documents ------------------------------------------------------------------------------
 
-    def _state_doc(self, observation: Observation | None = None) -> dict[str, Any]:
+    def _state_doc(self, observation: Observation | None = None) -> StateDoc:
         cell = self.physics.cell
         seen = observation if observation is not None else cell.observation()
         poses = {n: p.to_list() for n, p in seen.poses.items()}
         poses.update({n: p.to_list() for n, p in self.physics.header.fixed_poses.items()})
         segment = self.recorder.segment
+        joints = cell.joints_deg if isinstance(cell, Cell) else None
         return {
             "t_s": round(cell.t_s, 6),
             "gripper_closed": cell.closed,
@@ -154,28 +169,34 @@ class Session:
             "next": self.recorder.next_step(self.learner.skills, self._planned()),
             "skills": self.learner.skills,
             "seq": self.hub.latest_state()[0],
+            "joints_deg": [round(v, 3) for v in joints] if joints is not None else None,
+            "arm": arm_points(cell.motion.kinematics, joints) if isinstance(cell, Cell) and joints is not None else [],
         }
 
     def _planned(self) -> bool:
         return self._plan is not None and self._plan.report.is_solved and not self._plan.ran
 
     def _live_doc(self, observation: Observation) -> dict[str, Any]:
-        doc = self._state_doc(observation)
-        doc["wall_ms"] = time.time() * 1000.0
-        doc["segment"] = self.recorder.segment.waypoints if self.recorder.segment is not None else []
+        """The live stream's document (:class:`~onedemo.pendant.documents.LiveDoc`), as the hub takes it."""
         header = self.physics.header
-        doc["nodes"] = {n.name: {"kind": n.kind, "class": n.cls, "size": list(n.size_m)} for n in header.nodes}
         try:
-            doc["layout"] = {n: [x, y] for n, (x, y) in layout(self.physics.network).items()}
+            drawn = {n: [float(x), float(y)] for n, (x, y) in layout(self.physics.network).items()}
         except (KeyError, ValueError):  # a node not seen yet: no drawing this time
-            doc["layout"] = {}
-        return doc
+            drawn = {}
+        doc: LiveDoc = {
+            **self._state_doc(observation),
+            "wall_ms": time.time() * 1000.0,
+            "segment": self.recorder.segment.waypoints if self.recorder.segment is not None else [],
+            "nodes": {n.name: {"kind": n.kind, "class": n.cls, "size": list(n.size_m)} for n in header.nodes},
+            "layout": drawn,
+        }
+        return dict(doc)
 
     def _publish(self) -> None:
         """Publishes the state now (a change the physics did not make: a learned skill, a plan)."""
         self.physics.call(lambda: self.hub.publish_state(self._live_doc(self.physics.cell.observation())))
 
-    def state(self) -> dict[str, Any]:
+    def state(self) -> StateDoc:
         """``GET /api/state``: the state document of the pendant API."""
         return self.physics.call(self._state_doc)
 
@@ -183,8 +204,8 @@ class Session:
         """The cell's current state as a scene."""
         return self.physics.call(lambda: self.physics.cell.scene("<teach pendant: current cell>"))
 
-    def info(self) -> dict[str, Any]:
-        """What the page needs once: the library, the plan folder, the nodes, the predicates."""
+    def info(self) -> InfoDoc:
+        """What the page needs once: the library, the plan folder, the nodes, the predicates, the arm."""
         header = self.physics.header
         return {
             "library": str(self.library),
@@ -195,14 +216,28 @@ class Session:
             "render": self.physics.renders,
             "mode": "camera" if self.watched is not None else "simulation",
             "render_note": self.render_note,
+            "arm": self.physics.call(self._arm_info),
+        }
+
+    def _arm_info(self) -> ArmInfo | None:
+        cell = self.physics.cell
+        if not isinstance(cell, Cell):
+            return None
+        arm = cell.config.robot.arm
+        return {
+            "joints": list(JOINT_NAMES),
+            "limits_deg": list(arm.joint_limits_deg),
+            "reach_m": REACH_M,
+            "base": [round(v, 6) for v in arm.base.position],
+            "points": list(POINTS),
         }
 
     # --- guiding the gripper --------------------------------------------------------------------------
 
-    def set_scene(self, scene: Scene) -> dict[str, Any]:
+    def set_scene(self, scene: Scene) -> StateDoc:
         """``POST /api/scene``: the cell reset to ``scene`` (refused while a segment is recorded)."""
 
-        def job() -> dict[str, Any]:
+        def job() -> StateDoc:
             if self.watched is not None:
                 raise PendantError("expected a simulated cell to reset, found a real cell watched by a camera", 409)
             if self.recorder.recording:
@@ -215,20 +250,20 @@ class Session:
 
         return self.physics.call(job)
 
-    def jog(self, dx: float = 0.0, dy: float = 0.0, dz: float = 0.0, dyaw: float = 0.0) -> dict[str, Any]:
+    def jog(self, dx: float = 0.0, dy: float = 0.0, dz: float = 0.0, dyaw: float = 0.0) -> StateDoc:
         """``POST /api/jog``: the gripper moved by a world offset and turned about the world z axis."""
         return self.physics.call(
             lambda: self._move(jog_target(self.physics.cell.gripper_pose(), dx, dy, dz, dyaw), "jog")
         )
 
-    def move_to(self, pose: Pose) -> dict[str, Any]:
+    def move_to(self, pose: Pose) -> StateDoc:
         """``POST /api/move_to``: a straight-line move of the gripper to ``pose``."""
         return self.physics.call(lambda: self._move(pose, "move_to"))
 
-    def move_above(self, node: str, x: float | None = None, y: float | None = None) -> dict[str, Any]:
+    def move_above(self, node: str, x: float | None = None, y: float | None = None) -> StateDoc:
         """``POST /api/move_above``: the TCP above a node or a table point (:func:`.motion.above_target`)."""
 
-        def job() -> dict[str, Any]:
+        def job() -> StateDoc:
             cell = self.physics.cell
             target = above_target(self.physics.header, cell.gripper_pose(), cell.held, node, self._node_pose, x, y)
             return self._move(target, "move_above", long=True)
@@ -242,19 +277,60 @@ class Session:
             return self.physics.header.fixed_poses[name]
         return self.physics.cell.scene().observation.poses[name]
 
-    def _move(self, target: Pose, what: str, long: bool = False) -> dict[str, Any]:
+    def _move(self, target: Pose, what: str, long: bool = False) -> StateDoc:
         cell = self.physics.cell
         check_reach(self.physics.header, cell.gripper_pose(), target, what, long)
-        self.physics.restart_clock()
-        cell.move_gripper(target, self.settings.speed_m_s)
-        self.recorder.moved()
-        self.physics.settle(self.settings.settle_s)
+        stopped = self._movel(target)
+        if stopped is not None:
+            raise PendantError(f"{what}: the arm stopped on the way: {stopped}", 409)
         return self._state_doc()
 
-    def gripper(self, closed: bool) -> dict[str, Any]:
+    def _movel(self, target: Pose) -> str | None:
+        """The arm's straight move to ``target`` in physics, recorded; the protective stop's words, if one ended it.
+
+        A stop leaves the arm where it stopped and the session going: the next motion starts from there.
+        """
+        self.physics.restart_clock()
+        stopped = None
+        try:
+            self.physics.cell.move_gripper(target, self.settings.speed_m_s)
+        except ProtectiveStop as stop:
+            stopped = stop.stop.words
+        self.recorder.moved()
+        self.physics.settle(self.settings.settle_s)
+        return stopped
+
+    def drag(self, x: float, y: float, z: float) -> DragDoc:
+        """``POST /api/drag``: the TCP dragged towards ``(x, y, z)``, as far as the arm goes (:mod:`.arm`)."""
+
+        def job() -> DragDoc:
+            cell = self.physics.cell
+            if not isinstance(cell, Cell):
+                raise PendantError(
+                    "drag: expected a simulated arm to drag, found a real cell watched by a camera: guide the robot "
+                    "by hand",
+                    409,
+                )
+            here = cell.gripper_pose()
+            drag = plan_drag(cell.motion.kinematics, cell.joints_deg, here, (x, y, z), self.physics.header.table_z)
+            stopped = self._movel(drag.target) if drag.target.distance_to(here) > 1e-4 else None
+            message = drag.message if stopped is None else f"the arm stopped on the way: {stopped}"
+            limit = drag.limit if stopped is None else None
+            return {
+                **self._state_doc(),
+                "reached": drag.reached and stopped is None,
+                "message": message,
+                "limit": None
+                if limit is None
+                else {"kind": limit.kind, "joint": limit.joint, "value": round(limit.value, 3), "limit": limit.limit},
+            }
+
+        return self.physics.call(job)
+
+    def gripper(self, closed: bool) -> StateDoc:
         """``POST /api/gripper``: closes (grasping what the TCP is in) or opens the gripper."""
 
-        def job() -> dict[str, Any]:
+        def job() -> StateDoc:
             cell = self.physics.cell
             self.physics.restart_clock()
             if closed != cell.closed:
@@ -274,10 +350,10 @@ class Session:
         self.physics.sample()
         self.recorder.press(kind, self.physics.cell.t_s)
 
-    def waypoint(self) -> dict[str, Any]:
+    def waypoint(self) -> StateDoc:
         """``POST /api/waypoint``: records the gripper's pose and state as a waypoint of the segment."""
 
-        def job() -> dict[str, Any]:
+        def job() -> StateDoc:
             self.recorder.require("a waypoint")
             self._press("waypoint")
             self.recorder.waypoint(self.physics.cell.gripper_pose())
@@ -286,10 +362,10 @@ class Session:
 
         return self.physics.call(job)
 
-    def start(self) -> dict[str, Any]:
+    def start(self) -> StateDoc:
         """``POST /api/segment/start``: begins a demonstration."""
 
-        def job() -> dict[str, Any]:
+        def job() -> StateDoc:
             self.recorder.start()
             self._press("start")
             self.physics.sample()

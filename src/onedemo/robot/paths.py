@@ -20,6 +20,10 @@ sample, is the answer, as data (:class:`PathProblem`), never an exception:
 
 A ``movej`` interpolates the joints linearly, the leading joint at the program's joint speed: the target's limits
 and each joint's share of that speed are checked. :func:`home` is the arm's home position in radians.
+
+:func:`furthest_along` walks a straight line the same way but without looking at the target first: it answers
+the last sample the arm can take and the first problem after it, which is how far a dragged TCP follows the hand
+(the teach pendant's drag, where the arm stops at a joint limit or the edge of its reach instead of refusing).
 """
 
 from __future__ import annotations
@@ -160,6 +164,38 @@ def check_movel(
         problem, q_next = _sample(kinematics, pose, q, s)
         if problem is None and step_s > 0:
             problem = _speed(q_next - q, step_s, limits, s, pose)
+        if problem is not None:
+            return PathResult(q, problem)
+        q = q_next
+    return PathResult(q, None)
+
+
+def furthest_along(kinematics: Kinematics, q_start_rad: FloatArray, target: FloatArray) -> PathResult:
+    """How far along the straight TCP line to ``target`` the arm goes before its first problem (no speeds).
+
+    The line is sampled as :func:`check_movel` samples it, from the start (the target is not looked at first), each
+    sample checked for reach, the joint limits and singularities.
+
+    Args:
+        kinematics: The arm.
+        q_start_rad: Where the arm is.
+        target: The TCP's target pose, 4×4.
+
+    Returns:
+        The joint position at the last sample the arm takes (the start, when it cannot take the first) and the
+        first problem after it, or the target's joint position and ``None``.
+    """
+    start = kinematics.tcp(q_start_rad)
+    offset = target[:3, 3] - start[:3, 3]
+    turn = Rotation.from_matrix(start[:3, :3].T @ target[:3, :3]).as_rotvec()
+    samples = max(1, math.ceil(max(float(np.linalg.norm(offset)) / STEP_M, float(np.linalg.norm(turn)) / STEP_RAD)))
+    q = np.asarray(q_start_rad, dtype=float)
+    pose = start.copy()
+    for i in range(1, samples + 1):
+        s = i / samples
+        pose[:3, :3] = start[:3, :3] @ Rotation.from_rotvec(s * turn).as_matrix()
+        pose[:3, 3] = start[:3, 3] + s * offset
+        problem, q_next = _sample(kinematics, pose, q, s)
         if problem is not None:
             return PathResult(q, problem)
         q = q_next

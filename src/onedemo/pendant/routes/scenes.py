@@ -1,4 +1,4 @@
-"""Routes of the cell: its state, its scene, and guiding the gripper (jog, move, gripper)."""
+"""Routes of the cell: its state, its scene, and guiding the arm (jog, move, drag, gripper)."""
 
 from __future__ import annotations
 
@@ -10,8 +10,9 @@ from fastapi.responses import Response
 
 from onedemo.geometry import Pose
 from onedemo.pendant import models
+from onedemo.pendant.documents import DragDoc, InfoDoc, StateDoc
 from onedemo.pendant.refused import PendantError
-from onedemo.pendant.responses import Info, Refusal, State
+from onedemo.pendant.responses import DragAnswer, Info, Refusal, State
 from onedemo.pendant.routes import Current
 from onedemo.pendant.scenes import scene_from_json
 from onedemo.scene.files import format_scene
@@ -20,13 +21,13 @@ router = APIRouter(prefix="/api", tags=["cell"], responses={"4XX": {"model": Ref
 
 
 @router.get("/state", response_model=State)
-def state(s: Current) -> dict[str, Any]:
+def state(s: Current) -> StateDoc:
     """The cell now: gripper, poses, facts, the segment being recorded, the strip's next step."""
     return s.state()
 
 
 @router.get("/info", response_model=Info)
-def info(s: Current) -> dict[str, Any]:
+def info(s: Current) -> InfoDoc:
     """What the page needs once: the nodes, the predicates in words, the folders."""
     return s.info()
 
@@ -38,25 +39,25 @@ def get_scene(s: Current) -> Response:
 
 
 @router.post("/scene", response_model=State)
-def set_scene(body: dict[str, Any], s: Current) -> dict[str, Any]:
+def set_scene(body: dict[str, Any], s: Current) -> StateDoc:
     """Resets the cell to a scene (a scene file's JSON)."""
     return s.set_scene(scene_from_json(body))
 
 
 @router.post("/reset", response_model=State)
-def reset(s: Current) -> dict[str, Any]:
+def reset(s: Current) -> StateDoc:
     """Resets the cell to the scene the session started from."""
     return s.set_scene(s.initial)
 
 
 @router.post("/jog", response_model=State)
-def jog(body: models.Jog, s: Current) -> dict[str, Any]:
+def jog(body: models.Jog, s: Current) -> StateDoc:
     """Moves the gripper by a world offset (m) and turns it about z (rad), in physics."""
     return s.jog(body.dx, body.dy, body.dz, body.dyaw)
 
 
 @router.post("/move_to", response_model=State)
-def move_to(body: models.MoveTo, s: Current) -> dict[str, Any]:
+def move_to(body: models.MoveTo, s: Current) -> StateDoc:
     """A straight-line move of the gripper to a pose."""
     quaternion = body.pose[3:]
     if math.hypot(*quaternion) < 1e-6:
@@ -65,12 +66,18 @@ def move_to(body: models.MoveTo, s: Current) -> dict[str, Any]:
 
 
 @router.post("/move_above", response_model=State)
-def move_above(body: models.MoveAbove, s: Current) -> dict[str, Any]:
+def move_above(body: models.MoveAbove, s: Current) -> StateDoc:
     """Moves the gripper 10 cm above a node, or above a table point (the top view's click)."""
     return s.move_above(body.node, body.x, body.y)
 
 
+@router.post("/drag", response_model=DragAnswer)
+def drag(body: models.Drag, s: Current) -> DragDoc:
+    """Drags the TCP towards a point: the arm follows as far as it can and says what stopped it."""
+    return s.drag(body.x, body.y, body.z)
+
+
 @router.post("/gripper", response_model=State)
-def gripper(body: models.Gripper, s: Current) -> dict[str, Any]:
+def gripper(body: models.Gripper, s: Current) -> StateDoc:
     """Closes or opens the gripper."""
     return s.gripper(body.closed)

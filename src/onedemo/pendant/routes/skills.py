@@ -7,6 +7,7 @@ from typing import Any
 from fastapi import APIRouter
 
 from onedemo.pendant import models
+from onedemo.pendant.documents import StateDoc
 from onedemo.pendant.responses import Learned, Library, Refusal, State
 from onedemo.pendant.routes import Current
 
@@ -14,13 +15,13 @@ router = APIRouter(prefix="/api", tags=["skills"], responses={"4XX": {"model": R
 
 
 @router.post("/waypoint", response_model=State)
-def waypoint(s: Current) -> dict[str, Any]:
+def waypoint(s: Current) -> StateDoc:
     """The waypoint button."""
     return s.waypoint()
 
 
 @router.post("/segment/start", response_model=State)
-def start(s: Current) -> dict[str, Any]:
+def start(s: Current) -> StateDoc:
     """The start button: begins a demonstration."""
     return s.start()
 
