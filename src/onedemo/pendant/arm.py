@@ -158,7 +158,8 @@ def _words(limit: Limit) -> str:
         return f"joint {limit.joint} ({JOINT_WORDS[limit.joint - 1]}) is at its limit of ±{limit.limit:.0f}°"
     if limit.kind == "reach" and limit.detail == "wrist":
         return (
-            f"the arm is stretched as far as it reaches with the gripper pointing as it does ({limit.value:.2f} m out)"
+            "the arm is stretched as far as it reaches with the gripper pointing as it does, "
+            f"{limit.value:.2f} m from its base"
         )
     if limit.kind == "reach":
         return f"the TCP is at the edge of the M0609's reach of {REACH_M:.1f} m"
