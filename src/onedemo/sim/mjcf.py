@@ -171,9 +171,10 @@ def _lights_and_camera(world: ET.Element, centre: FloatArray, table_z: float) ->
     top = table_z + 1.5
     _element(world, "light", pos=_vec([centre[0], centre[1], top]), dir="0 0 -1", diffuse="0.7 0.7 0.7")
     _element(world, "light", pos=_vec([centre[0] - 1.0, centre[1] - 1.0, top]), dir="1 1 -1.5", diffuse="0.3 0.3 0.3")
-    # the camera stands across the table from the robot (towards +x), looking at the table and the arm from above
-    eye = np.array([centre[0] + 0.75, centre[1] + 0.35, table_z + 0.65])
-    target = np.array([centre[0] - 0.1, centre[1], table_z + 0.12])
+    # the camera stands across the table from the robot (towards +x), looking at the table and the whole arm from
+    # above: high and far enough back that the arm's elbow, 0.6 m above its base, stays in the image
+    eye = np.array([centre[0] + 0.95, centre[1] + 0.5, table_z + 0.95])
+    target = np.array([centre[0] - 0.25, centre[1], table_z + 0.22])
     forward = (target - eye) / np.linalg.norm(target - eye)
     right = np.cross(forward, [0.0, 0.0, 1.0])
     right /= np.linalg.norm(right)
