@@ -192,3 +192,45 @@ def test_the_live_image_is_there_at_once_and_holds_30_frames_a_second(chromium: 
             assert page.evaluate("() => window.pendantStats.images") > 10  # and new images, not one repeated
         finally:
             browser.close()
+
+
+def test_the_page_draws_the_arm_and_a_drag_in_the_top_view_moves_it(
+    chromium: str, live_server: str, tmp_path: Path
+) -> None:
+    with playwright.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1700, "height": 1100})
+            errors: list[str] = []
+            page.on("pageerror", lambda err: errors.append(str(err)))
+            page.goto(live_server)
+            page.wait_for_function("() => document.querySelectorAll('[data-testid=arm-link]').length === 5")
+            page.wait_for_function("() => window.pendantStats.frames > 0", timeout=TIMEOUT_MS)
+            page.get_by_test_id("side-arm").wait_for(timeout=TIMEOUT_MS)
+            page.screenshot(path=str(tmp_path / "pendant-arm.png"))
+            tcp = page.locator("[data-testid=arm-link][data-to=tcp]")
+            before = [float(tcp.get_attribute(a) or "nan") for a in ("x2", "y2")]
+            marker = page.get_by_test_id("gripper-marker").bounding_box()
+            assert marker is not None
+            _click(page, "drag-mode")
+            x, y = marker["x"] + marker["width"] / 2, marker["y"] + marker["height"] / 2
+            page.mouse.move(x, y)
+            page.mouse.down()
+            page.mouse.move(x - 40, y - 30, steps=4)  # away from the robot and to the left: x and y grow
+            page.mouse.up()
+            page.wait_for_function(
+                "() => { const d = window.pendantDrag; return d.answered === d.sent && d.sent > 0 && !d.inflight; }",
+                timeout=TIMEOUT_MS,
+            )
+            state = page.evaluate("() => fetch('/api/state').then((r) => r.json())")
+            assert state["gripper_pose"][0] > 0.33 and state["gripper_pose"][1] > 0.02, state["gripper_pose"]
+            page.wait_for_function(  # the drawing followed the arm
+                f"() => Math.hypot(document.querySelector('[data-testid=arm-link][data-to=tcp]').x2.baseVal.value"
+                f" - {before[0]}, document.querySelector('[data-testid=arm-link][data-to=tcp]').y2.baseVal.value"
+                f" - {before[1]}) > 20",
+                timeout=TIMEOUT_MS,
+            )
+            page.screenshot(path=str(tmp_path / "pendant-dragged.png"))
+            assert errors == []
+        finally:
+            browser.close()

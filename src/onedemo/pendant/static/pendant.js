@@ -16,6 +16,9 @@ let goalScene = null;   // a scene kept by "this is the goal" or the sketch
 let sketch = null;      // {name: [x, y, z]} of the goal sketch
 let busy = false;
 let answeredSeq = 0;    // the state number of the last answer: older streamed states do not redraw the strip
+// the drag of the TCP: the mode, a drag in progress, the point asked for, one request at a time (the latest waits)
+const drag = { on: false, active: false, target: null, inflight: false, pending: null, sent: 0, answered: 0 };
+window.pendantDrag = drag;
 
 // --- the API ------------------------------------------------------------------------------------------------
 
@@ -83,10 +86,12 @@ function drawAll(doc) {
   drawStatus(doc);
   if (doc.seq >= answeredSeq) drawStrip(doc);
   drawTop($("top"), doc.poses, doc, false);
+  drawSide(doc);
   drawNetwork(doc);
 }
 
 function drawStatus(doc) {
+  if (info && info.arm) followHeight(doc);
   const held = doc.held ? `holding ${doc.held}` : (doc.gripper_closed ? "closed" : "open");
   const p = doc.gripper_pose.slice(0, 3).map((v) => (100 * v).toFixed(1)).join(", ");
   $("status").textContent = `t = ${doc.t_s.toFixed(2)} s · gripper ${held} at (${p}) cm`;
@@ -186,6 +191,7 @@ function fitView(poses) {
   const names = Object.keys(poses).filter((n) => n !== "gripper" && info.nodes.some((m) => m.name === n && m.kind !== "gripper"));
   if (!names.length) return;
   const xs = names.map((n) => poses[n][0]), ys = names.map((n) => poses[n][1]);
+  if (info.arm) { xs.push(info.arm.base[0]); ys.push(info.arm.base[1]); }  // the arm's base in view too
   const cx = (Math.min(...xs) + Math.max(...xs)) / 2, cy = (Math.min(...ys) + Math.max(...ys)) / 2;
   let hx = (Math.max(...xs) - Math.min(...xs)) / 2 + 0.09, hy = (Math.max(...ys) - Math.min(...ys)) / 2 + 0.09;
   if (hy / hx > VIEW.w / VIEW.h) hx = hy * VIEW.h / VIEW.w; else hy = hx * VIEW.w / VIEW.h;
@@ -240,6 +246,11 @@ function drawTop(svg, poses, doc, editable) {
     }
   }
   if (!editable && doc) {
+    if (doc.arm && doc.arm.length) drawArm(svg, doc.arm, METRE);
+    if (drag.target) {
+      const [u, v] = toView(drag.target[0], drag.target[1]);
+      el("circle", { cx: u, cy: v, r: 7, fill: "none", stroke: "#1f6feb", "stroke-width": 2, "stroke-dasharray": "3 2", "data-testid": "drag-target", "pointer-events": "none" }, svg);
+    }
     for (const w of doc.segment || []) {
       const [u, v] = toView(w[0], w[1]);
       el("circle", { cx: u, cy: v, r: 3, fill: "#1f6feb", opacity: 0.7 }, svg);
@@ -253,8 +264,146 @@ function drawTop(svg, poses, doc, editable) {
   }
 }
 
+const LINKS = [  // base to shoulder, upper arm, forearm, wrist, tool: width in metres and shade
+  [0.09, "#8a939d"], [0.07, "#7d8793"], [0.06, "#a4adb7"], [0.05, "#5f6873"], [0.03, "#2b3139"],
+];
+
+function drawArm(svg, points, metre) {
+  // the arm seen from above: its links between base, shoulder, elbow, wrist, flange and TCP (the state's "arm")
+  const g = el("g", { "data-testid": "arm", "pointer-events": "none", opacity: 0.7 }, svg);
+  const uv = points.map((p) => toView(p[0], p[1]));
+  el("circle", { cx: uv[0][0], cy: uv[0][1], r: 0.06 * metre, fill: "#c3c9d0", stroke: "#4a525c" }, g);
+  const names = (info.arm && info.arm.points) || [];
+  for (let i = 1; i < uv.length; i++) {
+    const [width, shade] = LINKS[i - 1];
+    el("line", { x1: uv[i - 1][0], y1: uv[i - 1][1], x2: uv[i][0], y2: uv[i][1], stroke: shade,
+      "stroke-width": Math.max(3, width * metre), "stroke-linecap": "round",
+      "data-testid": "arm-link", "data-to": names[i] || "" }, g);
+  }
+  for (const [u, v] of uv.slice(1, -1)) el("circle", { cx: u, cy: v, r: 3, fill: "#2b3139" }, g);
+}
+
+function drawSide(doc) {
+  // the arm from the side, in the vertical plane through its base and the TCP: how high the elbow and the TCP are
+  const svg = $("side");
+  if (!svg || !info || !info.arm || !doc.arm || !doc.arm.length) return;
+  svg.replaceChildren();
+  const W = 640, H = 190, base = doc.arm[0], tcp = doc.arm[doc.arm.length - 1];
+  let ux = tcp[0] - base[0], uy = tcp[1] - base[1];
+  const n = Math.hypot(ux, uy);
+  if (n < 1e-6) { ux = 1; uy = 0; } else { ux /= n; uy /= n; }
+  const scale = 210;  // pixels a metre: 0.8 m above the table, the highest a TCP goes, fills the drawing
+  const at = (p) => [30 + ((p[0] - base[0]) * ux + (p[1] - base[1]) * uy) * scale, H - 10 - (p[2] - info.table_z) * scale];
+  el("line", { x1: 0, y1: H - 10, x2: W, y2: H - 10, stroke: "#b89b72", "stroke-width": 4 }, svg);
+  const g = el("g", { "data-testid": "side-arm" }, svg);
+  const pts = doc.arm.map(at);
+  el("polyline", { points: pts.map((p) => p.join(",")).join(" "), fill: "none", stroke: "#6b7580", "stroke-width": 7, "stroke-linecap": "round", "stroke-linejoin": "round" }, g);
+  for (const [x, y] of pts) el("circle", { cx: x, cy: y, r: 3, fill: "#2b3139" }, g);
+  const [tx, ty] = pts[pts.length - 1];
+  el("text", { x: tx + 8, y: ty + 4, "font-size": 10, fill: "#333" }, svg).textContent = `TCP ${(100 * (tcp[2] - info.table_z)).toFixed(1)} cm above the table`;
+  if (drag.target) {
+    const [gx, gy] = at(drag.target);
+    el("circle", { cx: gx, cy: gy, r: 6, fill: "none", stroke: "#1f6feb", "stroke-width": 2, "stroke-dasharray": "3 2" }, svg);
+  }
+  if (doc.joints_deg) {
+    el("text", { x: W - 6, y: 12, "font-size": 10, "text-anchor": "end", fill: "#555", "data-testid": "joints" }, svg).textContent =
+      "joints " + doc.joints_deg.map((v) => v.toFixed(0) + "°").join(" ");
+  }
+}
+
+// --- dragging the TCP ---------------------------------------------------------------------------------------
+
+function dragHeight() {
+  return info.table_z + Number($("height").value) / 1000;
+}
+
+function dragTo(x, y, z) {
+  // the arm follows the pointer: one request at a time, the latest point waits for the answer
+  drag.target = [x, y, z];
+  if (live) { drawTop($("top"), live.poses, live, false); drawSide(live); }
+  if (drag.inflight) { drag.pending = drag.target; return; }
+  sendDrag(drag.target);
+}
+
+async function sendDrag(point) {
+  drag.inflight = true;
+  drag.sent += 1;
+  const value = await act("POST", "/api/drag", { x: point[0], y: point[1], z: point[2] });
+  drag.inflight = false;
+  drag.answered += 1;
+  if (value && !value.reached) say(value.message);
+  if (drag.pending) {
+    const next = drag.pending;
+    drag.pending = null;
+    sendDrag(next);
+  } else if (!drag.active) {
+    drag.target = null;
+    if (live) { drawTop($("top"), live.poses, live, false); drawSide(live); }
+  }
+}
+
+function dragFromPointer(event) {
+  const [u, v] = svgPoint($("top"), event);
+  const [x, y] = fromView(u, v);
+  dragTo(x, y, dragHeight());
+}
+
+function here() {
+  // the TCP's point as the page knows it: the point being dragged to, else the live TCP
+  return drag.target ? drag.target : live ? live.gripper_pose.slice(0, 3) : null;
+}
+
+function setDragMode(on) {
+  drag.on = on;
+  const b = $("dragmode");
+  b.classList.toggle("on", on);
+  b.textContent = on ? "drag the TCP: on" : "drag the TCP: off";
+  $("height").disabled = !on;
+  $("top").classList.toggle("dragging", on);
+}
+
+function wireDrag() {
+  const top = $("top");
+  $("dragmode").addEventListener("click", () => setDragMode(!drag.on));
+  top.addEventListener("pointerdown", (e) => {
+    if (!drag.on) return;
+    e.preventDefault();
+    drag.active = true;
+    top.setPointerCapture(e.pointerId);
+    dragFromPointer(e);
+  });
+  top.addEventListener("pointermove", (e) => { if (drag.active) dragFromPointer(e); });
+  top.addEventListener("pointerup", (e) => {
+    if (!drag.active) return;
+    dragFromPointer(e);
+    drag.active = false;
+  });
+  top.addEventListener("wheel", (e) => {
+    // the wheel raises and lowers the dragged TCP by a centimetre a notch
+    if (!drag.on || !here()) return;
+    e.preventDefault();
+    const h = $("height");
+    h.value = String(Number(h.value) + (e.deltaY < 0 ? 10 : -10));
+    const [x, y] = here();
+    dragTo(x, y, dragHeight());
+  }, { passive: false });
+  $("height").addEventListener("input", () => {
+    $("heightvalue").textContent = `${(Number($("height").value) / 10).toFixed(1)} cm`;
+    const p = here();
+    if (drag.on && p) dragTo(p[0], p[1], dragHeight());
+  });
+}
+
+function followHeight(doc) {
+  // the height slider shows the TCP's height while nobody drags
+  const h = $("height");
+  if (drag.target || document.activeElement === h) return;
+  h.value = String(Math.round(1000 * (doc.gripper_pose[2] - info.table_z)));
+  $("heightvalue").textContent = `${(100 * (doc.gripper_pose[2] - info.table_z)).toFixed(1)} cm`;
+}
+
 function topClick(event) {
-  if (busy) return;
+  if (busy || drag.on) return;
   const target = event.target.closest("[data-node]");
   if (target) {
     act("POST", "/api/move_above", { node: target.getAttribute("data-node") });
@@ -654,6 +803,7 @@ function wire() {
   $("plan").addEventListener("click", plan);
   $("run").addEventListener("click", run);
   sketchDrag();
+  wireDrag();
   const keys = {
     ArrowUp: ["dx", 1], ArrowDown: ["dx", -1], ArrowLeft: ["dy", 1], ArrowRight: ["dy", -1],
     PageUp: ["dz", 1], PageDown: ["dz", -1], q: ["dyaw", 1], e: ["dyaw", -1],
@@ -675,7 +825,7 @@ async function main() {
   fillFactBuilder();
   if (info.mode === "camera") {
     // a real cell: the person guides the robot by hand; the page watches and gives the three buttons
-    for (const b of document.querySelectorAll("[data-jog], #reset, #run")) b.hidden = true;
+    for (const b of document.querySelectorAll("[data-jog], #reset, #run, .drag, #side")) b.hidden = true;
     $("top").style.cursor = "default";
     $("top").removeEventListener("click", topClick);
   }
