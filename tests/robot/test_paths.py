@@ -9,7 +9,7 @@ import numpy as np
 from onedemo.codegen.hardware import M0609_JOINT_SPEED_DEG_S, Arm
 from onedemo.geometry import FloatArray, Pose
 from onedemo.robot.kinematics import Kinematics
-from onedemo.robot.paths import check_movej, check_movel, home
+from onedemo.robot.paths import STEP_M, check_movej, check_movel, furthest_along, home
 
 SPEEDS = M0609_JOINT_SPEED_DEG_S
 ARM = Kinematics.from_arm(Arm(), Pose((0.0, 0.0, 0.15)))
@@ -106,3 +106,26 @@ def test_a_short_move_peaks_below_its_cruise_speed_at_the_accelerations_given() 
     cruise = check_movel(ARM, q, sideways, 1.0, SPEEDS).problem
     assert cruise is not None and cruise.kind == "joint_speed"
     assert check_movel(ARM, q, sideways, 1.0, SPEEDS, 180.0, (1.0, 360.0)).problem is None
+
+
+def test_walking_a_line_past_the_reach_stops_at_its_last_reachable_sample_on_the_line() -> None:
+    start = ARM.tcp(HOME)[:3, 3]
+    target = _shifted(HOME, 0.5, 0.0, 0.0)  # within the reach, but not pointing down: check_movel does not move
+    walked = furthest_along(ARM, HOME, target)
+    assert walked.problem is not None and (walked.problem.kind, walked.problem.detail) == ("reach", "wrist")
+    end = ARM.tcp(walked.q_end_rad)[:3, 3]
+    assert 0.2 < end[0] - start[0] < 0.5 and np.abs(end[1:] - start[1:]).max() < 1e-6  # along x, as far as it goes
+    assert walked.problem.position[0] - end[0] <= STEP_M + 1e-9  # the next sample is the first it cannot take
+
+
+def test_walking_a_line_past_a_joint_limit_stops_before_it() -> None:
+    folded = np.radians([0.0, -20.0, 145.0, 0.0, 60.0, 0.0])
+    walked = furthest_along(ARM, folded, ARM.tcp(np.radians([0.0, -30.0, 160.0, 0.0, 60.0, 0.0])))
+    assert walked.problem is not None and (walked.problem.kind, walked.problem.joint) == ("joint_limit", 3)
+    assert 145.0 < math.degrees(walked.q_end_rad[2]) <= 150.0
+
+
+def test_walking_a_line_the_arm_can_take_ends_at_the_target() -> None:
+    target = _shifted(HOME, 0.1, 0.15, -0.1)
+    walked = furthest_along(ARM, HOME, target)
+    assert walked.problem is None and np.abs(ARM.tcp(walked.q_end_rad) - target).max() < 1e-6
