@@ -33,7 +33,7 @@ import numpy as np
 
 from onedemo.geometry import FloatArray, Pose
 from onedemo.pendant.motion import MAX_HEIGHT_M, WORKSPACE_M
-from onedemo.robot.kinematics import REACH_M, Kinematics
+from onedemo.robot.kinematics import REACH_M, Kinematics, links
 from onedemo.robot.paths import PathProblem, furthest_along
 from onedemo.sim.arm import PAD_BEYOND_TCP_M
 
@@ -51,10 +51,29 @@ LimitKind = Literal["workspace", "reach", "joint_limit", "singularity"]
 
 
 def arm_points(kinematics: Kinematics, joints_deg: tuple[float, ...]) -> list[list[float]]:
-    """The six points of the arm at ``joints_deg`` (see :data:`POINTS`), world frame, rounded to 0.1 mm."""
-    arm = kinematics.forward(np.radians(np.asarray(joints_deg, dtype=float)))
-    frames = [kinematics.base2world, arm.links[1], arm.links[2], arm.links[3], arm.flange, arm.tcp]
-    return [[round(float(v), 4) for v in frame[:3, 3]] for frame in frames]
+    """The six points of the arm at ``joints_deg`` (see :data:`POINTS`), world frame, rounded to 0.1 mm.
+
+    In plain floats on :func:`onedemo.robot.kinematics.links` (every live document carries them: a tenth of the
+    time of the 4×4 stack of :meth:`~onedemo.robot.kinematics.Kinematics.forward`).
+    """
+    chain_links = links([math.radians(v) for v in joints_deg])
+    (r00, r01, r02, tx), (r10, r11, r12, ty), (r20, r21, r22, tz) = kinematics.base2world[:3].tolist()
+    ox, oy, oz = kinematics.tcp2flange[:3, 3].tolist()
+    f = chain_links[5]
+    tcp = (
+        f[9] + f[0] * ox + f[1] * oy + f[2] * oz,
+        f[10] + f[3] * ox + f[4] * oy + f[5] * oz,
+        f[11] + f[6] * ox + f[7] * oy + f[8] * oz,
+    )
+    local = [(0.0, 0.0, 0.0), chain_links[1][9:], chain_links[2][9:], chain_links[3][9:], f[9:], tcp]
+    return [
+        [
+            round(r00 * x + r01 * y + r02 * z + tx, 4),
+            round(r10 * x + r11 * y + r12 * z + ty, 4),
+            round(r20 * x + r21 * y + r22 * z + tz, 4),
+        ]
+        for x, y, z in local
+    ]
 
 
 @dataclass(frozen=True)
