@@ -32,10 +32,9 @@ from typing import Literal
 import numpy as np
 
 from onedemo.geometry import FloatArray, Pose
-from onedemo.pendant.motion import MAX_HEIGHT_M, WORKSPACE_M
+from onedemo.pendant.motion import MAX_HEIGHT_M, MIN_HEIGHT_M, WORKSPACE_M
 from onedemo.robot.kinematics import REACH_M, Kinematics, links
 from onedemo.robot.paths import PathProblem, furthest_along
-from onedemo.sim.arm import PAD_BEYOND_TCP_M
 
 POINTS = ("base", "shoulder", "elbow", "wrist", "flange", "tcp")
 """The points of :func:`arm_points`, in order."""
@@ -43,9 +42,8 @@ JOINT_WORDS = ("the base", "the shoulder", "the elbow", "the wrist's first joint
                "the wrist's last joint")  # fmt: skip
 """What each joint of the M0609 turns, in the teacher's words."""
 
-FLOOR_M = PAD_BEYOND_TCP_M + 0.003
-"""The lowest a dragged TCP goes above the table: the jaws' tips 3 mm clear of it (a jaw on the table is a
-protective stop that every next motion would meet again)."""
+FLOOR_M = MIN_HEIGHT_M
+"""The lowest a dragged TCP goes above the table, as a jog's: the jaws' tips 3 mm clear of it."""
 
 LimitKind = Literal["workspace", "reach", "joint_limit", "singularity"]
 

@@ -20,11 +20,14 @@ from scipy.spatial.transform import Rotation
 from onedemo.geometry import Pose
 from onedemo.pendant.refused import PendantError
 from onedemo.scene.model import GRIPPER, OBJECT, Header
+from onedemo.sim.arm import PAD_BEYOND_TCP_M
 
 HOVER_M = 0.10
 CLEARANCE_M = 0.005
 WORKSPACE_M = 1.0
-MIN_HEIGHT_M = 0.005
+MIN_HEIGHT_M = PAD_BEYOND_TCP_M + 0.003
+"""The TCP's lowest height above the table: the jaws, which reach 1 cm beyond it, stay 3 mm clear of the table
+(a jaw on the table is a protective stop of the arm)."""
 MAX_HEIGHT_M = 0.8
 MAX_STEP_M = 0.5
 
