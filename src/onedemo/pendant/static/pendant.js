@@ -825,9 +825,14 @@ async function main() {
   fillFactBuilder();
   if (info.mode === "camera") {
     // a real cell: the person guides the robot by hand; the page watches and gives the three buttons
-    for (const b of document.querySelectorAll("[data-jog], #reset, #run, .drag, #side")) b.hidden = true;
+    for (const b of document.querySelectorAll("[data-jog], #reset, #run")) b.hidden = true;
     $("top").style.cursor = "default";
     $("top").removeEventListener("click", topClick);
+  }
+  if (!info.arm) {
+    // no simulated arm (a real cell): no drag, no drawing of the arm
+    $("side").style.display = "none";
+    document.querySelector(".drag").style.display = "none";
   }
   if (!info.render) {
     $("live").hidden = true;
