@@ -51,8 +51,8 @@ LimitKind = Literal["workspace", "reach", "joint_limit", "singularity"]
 def arm_points(kinematics: Kinematics, joints_deg: tuple[float, ...]) -> list[list[float]]:
     """The six points of the arm at ``joints_deg`` (see :data:`POINTS`), world frame, rounded to 0.1 mm.
 
-    In plain floats on :func:`onedemo.robot.kinematics.links` (every live document carries them: a tenth of the
-    time of the 4×4 stack of :meth:`~onedemo.robot.kinematics.Kinematics.forward`).
+    In plain floats on :func:`onedemo.robot.kinematics.links` (every live document carries them: less than half
+    the time of the 4×4 stack of :meth:`~onedemo.robot.kinematics.Kinematics.forward`).
     """
     chain_links = links([math.radians(v) for v in joints_deg])
     (r00, r01, r02, tx), (r10, r11, r12, ty), (r20, r21, r22, tz) = kinematics.base2world[:3].tolist()
