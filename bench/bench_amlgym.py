@@ -34,8 +34,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from onedemo.skill.model import MethodName
 from onedemo.traces.domain_text import format_learned_domain
-from onedemo.traces.learn import MethodName, learn_files
+from onedemo.traces.learn import learn_files
 from onedemo.traces.reader import Trajectory, read_signature, read_trajectory
 
 BUDGETS = ("one", "1", "3", "10")

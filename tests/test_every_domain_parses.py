@@ -25,10 +25,11 @@ from onedemo.planning.pddl import format_domain_model
 from onedemo.planning.session import assembled_domain
 from onedemo.scene.predicates import default_predicates
 from onedemo.skill.conditions import DEFAULT, PAPER
+from onedemo.skill.model import MethodName
 from onedemo.study.reference import REFERENCE_DOMAIN
 from onedemo.study.results import VARIANTS
 from onedemo.traces.domain_text import format_learned_domain
-from onedemo.traces.learn import MethodName, learn_files
+from onedemo.traces.learn import learn_files
 
 up.get_environment().credits_stream = None
 

@@ -6,7 +6,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from onedemo.scene.network import Triplet
-from onedemo.traces.learn import LearnedAction, LearnedDomain, MethodName, Transition, learn_domain, with_supertypes
+from onedemo.skill.model import MethodName
+from onedemo.traces.learn import LearnedAction, LearnedDomain, Transition, learn_domain, with_supertypes
 from onedemo.traces.reader import Label, Signature, read_signature
 
 DATA = Path(__file__).parents[1] / "data" / "traces"

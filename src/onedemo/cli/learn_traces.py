@@ -13,6 +13,7 @@ from pathlib import Path
 
 from onedemo.cli.output import Output, add_output_arguments, said
 from onedemo.jsonfile import write_atomic
+from onedemo.skill.model import METHOD_NAMES
 from onedemo.traces.domain_text import format_learned_domain
 from onedemo.traces.learn import learn_files
 
@@ -32,7 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--signature", type=Path, metavar="DOMAIN.pddl", help="a domain giving types, predicates and action signatures"
     )
-    parser.add_argument("--method", choices=("default", "paper"), default="default", help="the learning rules")
+    parser.add_argument("--method", choices=METHOD_NAMES, default="default", help="the learning rules")
     parser.add_argument(
         "--no-inequalities", action="store_true", help="leave out (not (= ?a ?b)) preconditions (for scoring)"
     )

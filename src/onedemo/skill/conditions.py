@@ -32,6 +32,7 @@ from typing import Literal
 
 from onedemo.scene.network import Triplet
 from onedemo.skill.diff import PiSets
+from onedemo.skill.model import MethodName
 
 
 @dataclass(frozen=True)
@@ -66,7 +67,7 @@ class Method:
             (:mod:`onedemo.skill.refine`) instead of adding a copy.
     """
 
-    name: Literal["paper", "default"] = "paper"
+    name: MethodName = "paper"
     effects: Literal["plus_minus", "plus_only"] = "plus_minus"
     preconditions: Literal["noi", "minus_only", "all"] = "noi"
     frame: Literal["tree", "nearest"] = "tree"
@@ -87,7 +88,7 @@ DEFAULT = Method(name="default", agent=True, piecewise=True, refine=True)
 """onedemo's default: the paper's rules, the gripper always a node of interest, non-atomic motion piecewise,
 further demonstrations refining known skills."""
 
-METHODS = {"default": DEFAULT, "paper": PAPER}
+METHODS: dict[MethodName, Method] = {"default": DEFAULT, "paper": PAPER}
 """The methods a user can choose, by name."""
 
 

@@ -27,7 +27,10 @@ ORIGINS: tuple[Origin, ...] = ("pi_plus", "pi_minus", "pi_same")
 BRANCHES: tuple[Branch, ...] = ("released", "grasped", "held_near", "world", "nearest")
 INSTANTS = ("k", "k+lambda", "world")
 CAUSES = ("button", "gripper", "synthesised")
-METHODS = ("default", "paper")
+MethodName = TypingLiteral["default", "paper"]
+"""The two methods a skill is learned by: onedemo's ``default`` and the ``paper``'s rules as written (the one
+spelling of them everywhere: the record's ``method``, ``learn --method``, ``learn-traces --method``)."""
+METHOD_NAMES: tuple[MethodName, ...] = ("default", "paper")
 EDIT_KINDS = ("strike", "rename")
 
 
@@ -189,7 +192,7 @@ class Skill:
     provenance: tuple[Provenance, ...]
     classes: tuple[str, ...] = field(default=())
     parts: tuple[FrameChoice, ...] = field(default=())
-    method: str = "paper"
+    method: MethodName = "paper"
     warnings: tuple[str, ...] = field(default=())
     edits: tuple[UserEdit, ...] = field(default=())
     contacts: tuple[Contact, ...] = field(default=())

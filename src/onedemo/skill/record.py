@@ -27,7 +27,7 @@ from onedemo.skill.model import (
     CONTACTS,
     EDIT_KINDS,
     INSTANTS,
-    METHODS,
+    METHOD_NAMES,
     ORIGINS,
     Contact,
     FrameChoice,
@@ -136,7 +136,7 @@ def skill_from_json(value: object) -> Skill:
         provenance=tuple(_provenance(item, field) for item, field in record.each("provenance")),
         classes=tuple(check_node(item, field) for item, field in record.each("classes", required=False)),
         parts=parts,
-        method=check_choice(*record("method", "paper"), METHODS),
+        method=check_choice(*record("method", "paper"), METHOD_NAMES),
         warnings=tuple(check_text(item, field) for item, field in record.each("warnings", required=False)),
         edits=tuple(
             _edit(item, field, declared, preconditions) for item, field in record.each("edits", required=False)

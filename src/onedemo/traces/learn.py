@@ -42,7 +42,6 @@ from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, replace
 from itertools import chain, combinations, product
 from pathlib import Path
-from typing import Literal as TypingLiteral
 
 from onedemo.errors import InputError
 from onedemo.frozen import FrozenMap
@@ -50,7 +49,7 @@ from onedemo.scene.network import Triplet
 from onedemo.skill.conditions import PAPER, conditions
 from onedemo.skill.diff import pi_sets
 from onedemo.skill.lift import Binding, LabelledLift, lift_labelled, variable_names
-from onedemo.skill.model import Literal
+from onedemo.skill.model import Literal, MethodName
 from onedemo.skill.refine import LabelledSchema, refine_labelled
 from onedemo.traces.reader import (
     OBJECT,
@@ -63,8 +62,6 @@ from onedemo.traces.reader import (
     read_trajectory,
     type_ancestors,
 )
-
-MethodName = TypingLiteral["default", "paper"]
 
 RULES: dict[str, str] = {
     "labelled-objects": "every labelled object is a parameter, in the label's order, and a node of interest",
