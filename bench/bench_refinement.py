@@ -30,7 +30,7 @@ from onedemo.scene.files import scene_network
 from onedemo.scene.predicates import default_predicates
 from onedemo.skill.conditions import DEFAULT
 from onedemo.study.arrangement import scene_of
-from onedemo.study.results import STUDY_PLANNER
+from onedemo.study.results import STUDY_PLANNING
 from onedemo.study.volunteers import make_volunteers
 
 
@@ -53,9 +53,7 @@ def main() -> None:
                 task_between(
                     assembled_domain(warm, networks[0], default_predicates()), networks[0], networks[1], "goal"
                 ),
-                STUDY_PLANNER,
-                optimal=True,
-                validator="replay",
+                STUDY_PLANNING,
             )
             for label, method in (("refined", DEFAULT), ("copies", copies)):
                 skills = learn_segments(segments(log), method=method)
@@ -66,7 +64,7 @@ def main() -> None:
                     for j, goal in enumerate(networks):
                         if i != j:
                             task = task_between(domain, init, goal, "goal")
-                            result, _, _ = plan_task(task, STUDY_PLANNER, optimal=True, validator="replay")
+                            result = plan_task(task, STUDY_PLANNING).result
                             solved += result.steps != () or result.status.value == "solved"
                 times[label] = time.perf_counter() - started
                 print(

@@ -5,8 +5,8 @@
    and, as the reference in the same run, by Fast Downward's own driver script in a subprocess (one Python
    start for the driver and one for the translator per task), both A* with LM-cut. The table gives the mean
    time per task and the ratio; the plans must agree in length.
-2. **The whole study** (``--full``): ``run_campaign(8, seed 0, jobs 2)`` with the wall time of every stage,
-   its workers started by ``--start-method`` (``fork`` by default, or ``spawn``).
+2. **The whole study** (``--full``): ``run_campaign`` (8 volunteers, seed 0, 2 worker processes) with the wall time
+   of every stage, its workers started by ``--start-method`` (``fork`` by default, or ``spawn``).
 
 Run: ``.venv/bin/python bench/bench_study.py [--volunteers 3] [--full [--start-method spawn]]``.
 """
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from onedemo.app.campaign import START_METHODS, run_campaign
+from onedemo.app.campaign import START_METHODS, CampaignOptions, EngineOptions, run_campaign
 from onedemo.app.campaign.demonstration import VolunteerJob, demonstrate_and_learn
 from onedemo.planning.assembly import assemble
 from onedemo.planning.planners import get_planner
@@ -97,7 +97,8 @@ def main() -> None:
         print(f"speed-up: {script / in_process:.1f}x")
         if args.full:
             start = time.perf_counter()
-            result = run_campaign(8, 0, Path(tmp) / "logs", jobs=2, start_method=args.start_method)
+            engine = EngineOptions(jobs=2, start_method=args.start_method)
+            result = run_campaign(0, Path(tmp) / "logs", CampaignOptions(volunteers=8), engine)
             total = time.perf_counter() - start
             print("| stage | s |")
             print("|---|---|")

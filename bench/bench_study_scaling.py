@@ -21,7 +21,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from onedemo.app.campaign import open_engine, run_campaign
+from onedemo.app.campaign import CampaignOptions, EngineOptions, open_engine, run_campaign
 from onedemo.jsonfile import dumps
 from onedemo.study.report_data import build_report
 from onedemo.study.results import QUICK_VARIANTS
@@ -30,9 +30,9 @@ from onedemo.study.results import QUICK_VARIANTS
 def timed(scheduler: str | None, workers: int, volunteers: int, folder: Path) -> tuple[float, float, str]:
     """Engine start (s), the campaign's wall time (s) and its report's JSON."""
     start = time.perf_counter()
-    with open_engine(workers, "fork", scheduler) as engine:
+    with open_engine(EngineOptions(workers, "fork", scheduler)) as engine:
         opened = time.perf_counter()
-        result = run_campaign(volunteers, 0, folder, variants=QUICK_VARIANTS, engine=engine)
+        result = run_campaign(0, folder, CampaignOptions(volunteers, QUICK_VARIANTS), engine)
         done = time.perf_counter()
     return opened - start, done - opened, dumps(build_report(result))
 

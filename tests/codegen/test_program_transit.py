@@ -5,6 +5,7 @@ from pathlib import Path
 from onedemo.codegen.program import program_from_plan, transit_height
 from onedemo.demo.log import read_log
 from onedemo.demo.segment import segments
+from onedemo.planning.options import PlanOptions
 from onedemo.planning.session import plan_scenes
 from onedemo.skill.extract import extract
 from onedemo.study.arrangement import arrangement_from, scene_of
@@ -16,7 +17,7 @@ def test_every_call_is_preceded_by_a_lift_and_a_move_at_transit_height(paper_log
     skills = [extract(s) for s in segments(read_log(paper_log))]
     init = scene_of(arrangement_from({"spot_1": ["green"], "spot_2": ["yellow", "red"]}, SPOTS))
     goal = scene_of(arrangement_from({"spot_3": ["green"], "spot_2": ["yellow", "red"]}, SPOTS))
-    report = plan_scenes(skills, init, goal, planner="pyperplan")
+    report = plan_scenes(skills, init, goal, options=PlanOptions("pyperplan"))
     assert report.is_solved
     z = transit_height([0.05, 0.05, 0.05], 0.0)
     assert z == 0.17

@@ -14,6 +14,7 @@ from onedemo.cli import main
 from onedemo.demo.log import read_log, write_log
 from onedemo.demo.log_codec import Event, Record
 from onedemo.library import load_library
+from onedemo.planning.options import PlanOptions
 from onedemo.planning.planners import get_planner
 from onedemo.planning.session import build_task, plan_scenes
 from onedemo.planning.task import PlanStatus
@@ -94,7 +95,7 @@ def test_an_old_effectless_skill_no_longer_breaks_planning_and_show_flags_it(
     assert any(not s.effects for s in skills)
     init = scene_of(*paper_cell(), "<built-in cell>")
     goal = "(is_holding gripper red)"
-    report = plan_scenes(skills, init, goal_facts=goal, planner="fast-downward", timeout_s=60)
+    report = plan_scenes(skills, init, goal_facts=goal, options=PlanOptions("fast-downward", timeout_s=60))
     assert report.is_solved, report.reason
     assert "(:action skill" not in report.task.domain_pddl
     assert main(["show", str(library)]) == 0

@@ -9,6 +9,7 @@ import pytest
 
 from onedemo.cli import main
 from onedemo.planning import session
+from onedemo.planning.options import PlanOptions
 from onedemo.planning.session import plan_scenes
 from onedemo.scene.files import write_scene
 from planning.tabletop import paper_scenes, teach
@@ -80,6 +81,6 @@ def test_when_the_optimal_budget_runs_out_the_first_plan_found_comes_with_a_note
 def test_a_task_the_optimal_search_proves_unsolvable_is_not_searched_again(tmp_path: Path) -> None:
     skills = teach(tmp_path, unstack=False)  # green can never leave yellow
     _, scenes = paper_scenes()
-    report = plan_scenes(skills, scenes[0], scenes[1], planner="fast-downward-driver")
+    report = plan_scenes(skills, scenes[0], scenes[1], options=PlanOptions("fast-downward-driver"))
     assert report.status == "unsolvable"
     assert report.result.optimal and report.result.note == ""

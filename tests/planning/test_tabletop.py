@@ -9,6 +9,7 @@ import pytest
 
 from onedemo.planning.assembly import assemble
 from onedemo.planning.grounding import apply, ground, holds
+from onedemo.planning.options import PlanOptions
 from onedemo.planning.pddl import Domain
 from onedemo.planning.problem import build_problem, goal_from_network
 from onedemo.planning.session import assembled_domain, plan_task
@@ -59,8 +60,9 @@ def test_every_ordered_pair_of_arrangements_has_a_valid_plan(
     domain, networks = campaign
     tasks = _tasks(domain, networks)
     assert len(tasks) == 56
-    outcomes = [plan_task(t, planner, timeout_s=60.0) for t in tasks]  # unified-planning is not thread-safe
-    for i, (task, (result, validation, diagnosis)) in enumerate(zip(tasks, outcomes, strict=True)):
+    answers = [plan_task(t, PlanOptions(planner, timeout_s=60.0)) for t in tasks]  # unified-planning is not thread-safe
+    for i, (task, answer) in enumerate(zip(tasks, answers, strict=True)):
+        result, validation, diagnosis = answer.result, answer.validation, answer.diagnosis
         assert result.status == PlanStatus.SOLVED, (i, result.reason)
         assert validation is not None and validation.is_valid, (i, validation)
         assert diagnosis is None
@@ -68,5 +70,5 @@ def test_every_ordered_pair_of_arrangements_has_a_valid_plan(
         assert _simulate(task, result.steps), i
     sample = [0, 13, 27, 41, 55]  # VAL on a spread of problems keeps the test fast
     for i in sample:
-        plan = "".join(s.pddl() + "\n" for s in outcomes[i][0].steps)
+        plan = "".join(s.pddl() + "\n" for s in answers[i].result.steps)
         assert val_accepts(tmp_path / str(i), tasks[i].domain_pddl, tasks[i].problem_pddl, plan), i

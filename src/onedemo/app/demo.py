@@ -27,11 +27,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from onedemo.app.learn import save_skills
-from onedemo.app.plan import CellFile, write_plan_folder
+from onedemo.app.plan import CellFile, PlanFolder, write_plan_folder
 from onedemo.jsonfile import write_atomic
 from onedemo.library import Library
 from onedemo.planning.pddl import format_action
-from onedemo.planning.session import PlanReport, plan_scenes
+from onedemo.planning.session import plan_scenes
 from onedemo.scene.files import Scene, write_scene
 from onedemo.skill.model import Skill
 
@@ -71,18 +71,14 @@ class Taught:
 
 @dataclass(frozen=True)
 class TowerPlan:
-    """The outcome of :func:`plan_tower`.
+    """The outcome of :func:`plan_tower`: the tower's plan in its folder, and what the camera saw of the tower.
 
     Attributes:
-        report: The planning report.
-        folder: The plan folder.
-        init: The initial scene planned from.
+        planned: The plan folder as ``onedemo plan`` writes it, with its planning report.
         camera_errors_m: With the camera: how far each located cube of the tower is from its true pose.
     """
 
-    report: PlanReport
-    folder: Path
-    init: Scene
+    planned: PlanFolder
     camera_errors_m: tuple[float, ...] | None = None
 
 
@@ -124,8 +120,8 @@ def plan_tower(out: Path, library: Library, camera: bool = False, cell: CellFile
     write_scene(out / "goal.json", goal)
     report = plan_scenes(library.skills, init, goal)
     folder = out / "plan"
-    write_plan_folder(folder, report, init, goal, cell=cell, library=library.skills)
-    return TowerPlan(report, folder, init, errors)
+    written = write_plan_folder(folder, report, init, goal, cell=cell, library=library.skills)
+    return TowerPlan(PlanFolder(report, folder, tuple(written)), errors)
 
 
 REPORT_TITLE = "onedemo demo: the tower yellow/red/green reversed onto spot_3"
@@ -141,8 +137,9 @@ def execute(
     from onedemo.app.run_report import REPORT_FILE, ReportRequest
     from onedemo.app.simulate import simulate_folder
 
-    request = ReportRequest(REPORT_TITLE, tuple(timings), plan.folder.parent / REPORT_FILE)
-    return simulate_folder(plan.folder, library.skills, images=images, report=request)
+    folder = plan.planned.folder
+    request = ReportRequest(REPORT_TITLE, tuple(timings), folder.parent / REPORT_FILE)
+    return simulate_folder(folder, library.skills, images=images, report=request)
 
 
 def _seen_by_camera(init: Scene) -> tuple[Scene, tuple[float, ...]]:

@@ -33,8 +33,8 @@ from onedemo.jsonfile import dumps, read_json, read_text, write_atomic
 from onedemo.library import PREDICATES_FILE, Library, load_library
 from onedemo.names import original_name
 from onedemo.planning.contracts import contract_json
-from onedemo.planning.planners import DEFAULT_PLANNER
-from onedemo.planning.session import DEFAULT_TIMEOUT_S, PlanReport, plan_scenes
+from onedemo.planning.options import PlanOptions
+from onedemo.planning.session import PlanReport, plan_scenes
 from onedemo.planning.task import PlanStatus, Step
 from onedemo.robot.lowering import parse_program
 from onedemo.robot.program_check import check_programs
@@ -75,8 +75,8 @@ does not write, so the folder always holds one run (other files are left alone).
 
 
 @dataclass(frozen=True)
-class PlanOutcome:
-    """What :func:`plan_into_folder` did.
+class PlanFolder:
+    """A plan request's report written into its folder (what :func:`plan_into_folder` did).
 
     Attributes:
         report: The planning report (plan or diagnosis).
@@ -95,12 +95,10 @@ def plan_into_folder(
     out: Path | str,
     goal: Path | str | None = None,
     goal_facts: str | None = None,
-    planner: str = DEFAULT_PLANNER,
-    timeout_s: float = DEFAULT_TIMEOUT_S,
-    optimal: bool | None = None,
+    options: PlanOptions = PlanOptions(),
     include_all: bool = False,
     cell: Path | str | None = None,
-) -> PlanOutcome:
+) -> PlanFolder:
     """Plans from the init scene to the goal (a scene, PDDL facts or both) with a library, into ``out``.
 
     Raises:
@@ -110,9 +108,7 @@ def plan_into_folder(
     cell_file = read_cell(cell)
     init_scene = read_scene(init)
     goal_scene = read_scene(goal) if goal is not None else None
-    return plan_library_into_folder(
-        lib, init_scene, goal_scene, goal_facts, out, planner, timeout_s, optimal, include_all, cell_file
-    )
+    return plan_library_into_folder(lib, init_scene, goal_scene, goal_facts, out, options, include_all, cell_file)
 
 
 def plan_library_into_folder(
@@ -121,31 +117,19 @@ def plan_library_into_folder(
     goal: Scene | None,
     goal_facts: str | None,
     out: Path | str,
-    planner: str = DEFAULT_PLANNER,
-    timeout_s: float = DEFAULT_TIMEOUT_S,
-    optimal: bool | None = None,
+    options: PlanOptions = PlanOptions(),
     include_all: bool = False,
     cell: CellFile | None = None,
-) -> PlanOutcome:
+) -> PlanFolder:
     """:func:`plan_into_folder` for a library and scenes already read (the teach pendant plans from its live cell).
 
     Raises:
         InputError: The goal is malformed, or the folder cannot be written.
     """
-    report = plan_scenes(
-        lib.skills,
-        init,
-        goal,
-        goal_facts,
-        planner=planner,
-        timeout_s=timeout_s,
-        optimal=optimal,
-        include_all=include_all,
-        predicates=lib.predicates,
-    )
+    report = plan_scenes(lib.skills, init, goal, goal_facts, options, include_all, lib.predicates)
     report = arm_checked(report, cell.config if cell is not None else None)
     written = write_plan_folder(out, report, init, goal, lib.relations, cell, lib.skills)
-    return PlanOutcome(report, Path(out), tuple(written))
+    return PlanFolder(report, Path(out), tuple(written))
 
 
 def arm_checked(report: PlanReport, cell: CellConfig | None) -> PlanReport:

@@ -43,10 +43,10 @@ from onedemo.codegen.cell import CellConfig
 from onedemo.codegen.program import format_drl_program
 from onedemo.planning.assembly import assemble
 from onedemo.planning.grounding import apply, ground_step
-from onedemo.planning.planners import DEFAULT_PLANNER
+from onedemo.planning.options import PlanOptions
 from onedemo.planning.problem import Fact, build_problem, object_names
 from onedemo.planning.session import PlanReport, assembled_domain, plan_task
-from onedemo.planning.task import PlanStatus, make_task
+from onedemo.planning.task import make_task
 from onedemo.robot.contract import StepBinding, unmet_goal
 from onedemo.robot.executor import ExecutionReport, ExecutorConfig, StepReport
 from onedemo.robot.lowering import parse_program
@@ -65,6 +65,8 @@ from onedemo.sim.executor import CellDisturbance, execute
 from onedemo.skill.model import Skill
 
 DEFAULT_ATTEMPTS = 3
+REPLANNING = PlanOptions(optimal=True, timeout_s=30.0)
+"""How a recovery replans by default: the default planner, optimal, 30 s per call."""
 GoalLiterals = Sequence[tuple[Triplet, bool]]
 
 
@@ -74,15 +76,11 @@ class RecoveryConfig:
 
     Attributes:
         attempts: Replans at most (after that the run stops).
-        planner: The planner's registry name.
-        timeout_s: Time limit of one planner call.
-        optimal: Ask for optimal plans (the fewest steps from the observed scene).
+        planning: How to replan (by default optimal plans, the fewest steps from the observed scene, within 30 s).
     """
 
     attempts: int = DEFAULT_ATTEMPTS
-    planner: str = DEFAULT_PLANNER
-    timeout_s: float = 30.0
-    optimal: bool = True
+    planning: PlanOptions = REPLANNING
 
 
 @dataclass(frozen=True)
@@ -367,11 +365,11 @@ def _then(
     )
     problem = replace(task.problem, name="recovery", init=tuple(sorted(state)), goal=facts)
     second = make_task(task.domain, problem)
-    result, validation, diagnosis = plan_task(second, recovery.planner, recovery.timeout_s, recovery.optimal)
-    if result.status != PlanStatus.SOLVED or validation is None or not validation.is_valid:
+    then = plan_task(second, recovery.planning)
+    if not then.is_solved:
         return None
-    whole = replace(result, steps=(*first.result.steps, *result.steps))
-    return PlanReport(second, first.assembly, network, whole, validation, diagnosis)
+    whole = replace(then.result, steps=(*first.result.steps, *then.result.steps))
+    return PlanReport.of(replace(then, result=whole), second, first.assembly, network)
 
 
 def replan(
@@ -391,8 +389,7 @@ def replan(
         Fact(t.label, tuple(names[n] for n in t.nodes), not value) for t, value in goal if t.label in domain.predicates
     ]
     task = make_task(domain, build_problem(domain, network, facts, "recovery"))
-    result, validation, diagnosis = plan_task(task, recovery.planner, recovery.timeout_s, recovery.optimal)
-    return PlanReport(task, assembly, network, result, validation, diagnosis)
+    return PlanReport.of(plan_task(task, recovery.planning), task, assembly, network)
 
 
 def regenerate(planned: PlanReport, network: SemanticNetwork, cell: CellConfig) -> tuple[Program, list[StepBinding]]:

@@ -29,6 +29,7 @@ from onedemo.demo.synthetic import KinematicTeacher
 from onedemo.demo.teacher import teach_paper_skills
 from onedemo.geometry import Pose
 from onedemo.names import original_name
+from onedemo.planning.options import PlanOptions
 from onedemo.planning.problem import goal_triplets
 from onedemo.planning.session import plan_scenes
 from onedemo.robot.contract import StepBinding, unmet_goal
@@ -134,7 +135,7 @@ def _task(
 ) -> tuple[str | None, float, float] | None:
     """Plans and runs one task: ``(failure or None, penetration m, collateral m)``, ``None`` without a plan."""
     init, goal = scene_of(a, header, "init"), scene_of(b, header, "goal")
-    report = plan_scenes(skills, init, goal, planner=PLANNER)
+    report = plan_scenes(skills, init, goal, options=PlanOptions(PLANNER))
     if not report.is_solved:
         return None
     by_name = {s.name: s for s in report.assembly.skills}

@@ -69,14 +69,14 @@ def run(args: argparse.Namespace) -> int:
     )
     mark = time.perf_counter()
     plan = demo.plan_tower(out, library, args.camera, cell)
-    timings.append(("plan: the planner's search", plan.report.result.time_s))
+    timings.append(("plan: the planner's search", plan.planned.report.result.time_s))
     timings.append(("plan: grounding, search, validation and the plan folder", time.perf_counter() - mark))
     if plan.camera_errors_m is not None:
         console.print(
             f"initial scene seen by the camera: {len(plan.camera_errors_m)} of {len(demo.INIT_TOWER)} cubes located, "
             f"largest error {1000 * max(plan.camera_errors_m, default=0.0):.1f} mm"
         )
-    report = plan.report
+    report = plan.planned.report
     if not report.is_solved:
         console.print(f"[bold red]no plan[/bold red]: {escape(report.reason)}")
         return 1
@@ -87,11 +87,11 @@ def run(args: argparse.Namespace) -> int:
         console.print(f"[yellow]note[/yellow]: {escape(report.result.note)}")
     for i, step in enumerate(report.result.steps, start=1):
         console.print(f"  {i}. {escape(step_words(step, by_name[step.skill]))}")
-    console.print(f"wrote {escape(str(plan.folder))}/ (plan.json, program.drl, program.script, …)")
+    console.print(f"wrote {escape(str(plan.planned.folder))}/ (plan.json, program.drl, program.script, …)")
 
     banner(console, "[bold]4. execute[/bold]: program.drl in the physics cell, every step checked")
     result = demo.execute(plan, library, not args.no_images, timings)
-    print_result(output, result, plan.folder)
+    print_result(output, result, plan.planned.folder)
     if result.report is not None:
         console.print(f"[bold]open {escape(str(result.report))}[/bold] to see the run: scenes, plan, checks, timings")
     console.print(f"[bold]done[/bold] in {time.perf_counter() - started:.1f} s wall time")

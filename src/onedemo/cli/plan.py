@@ -17,8 +17,8 @@ from pathlib import Path
 from onedemo.app.plan import plan_into_folder, plan_json, step_words
 from onedemo.cli.library_argument import add_library_arguments, library_of
 from onedemo.cli.output import Output, add_output_arguments, said
+from onedemo.planning.options import DEFAULT_TIMEOUT_S, PlanOptions
 from onedemo.planning.planners import DEFAULT_PLANNER, PLANNERS
-from onedemo.planning.session import DEFAULT_TIMEOUT_S
 
 
 def positive_seconds(text: str) -> float:
@@ -82,9 +82,7 @@ def run(args: argparse.Namespace) -> int:
         args.out,
         args.goal,
         args.goal_facts,
-        planner=args.planner,
-        timeout_s=args.timeout_s,
-        optimal=args.optimal,
+        PlanOptions(args.planner, args.optimal, args.timeout_s),
         include_all=args.goal_all,
         cell=args.cell,
     )

@@ -20,6 +20,7 @@ import argparse
 import sys
 import time
 from collections.abc import Callable, Mapping
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -27,14 +28,15 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from onedemo.app.campaign.pool import START_METHODS
+from onedemo.app.campaign.pool import START_METHODS, EngineOptions
 from onedemo.cli.output import Output, add_output_arguments
 from onedemo.errors import InputError
 from onedemo.jsonfile import dumps, write_atomic
 from onedemo.planning.planners import PLANNERS
-from onedemo.study.results import QUICK_VARIANTS, STUDY_PLANNER, VARIANTS
+from onedemo.study.results import QUICK_VARIANTS, STUDY_PLANNER, STUDY_PLANNING, VARIANTS
 
 if TYPE_CHECKING:
+    from onedemo.app.campaign import CampaignOptions
     from onedemo.app.campaign.pool import Engine
     from onedemo.app.campaign.sweep import SweepResult
     from onedemo.study.results import CampaignResult
@@ -86,7 +88,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Runs the campaign (or the seed sweep) and prints the report."""
-    from onedemo.app.campaign import open_engine
+    from onedemo.app.campaign import CampaignOptions, open_engine
     from onedemo.app.campaign.cluster import ClusterError
     from onedemo.app.campaign.pool import JobError
     from onedemo.app.campaign.sweep import SweepResult, check_seeds
@@ -102,10 +104,9 @@ def run(args: argparse.Namespace) -> int:
     chatter = Console(highlight=False, file=sys.stderr, quiet=output.quiet)
     started = time.perf_counter()
     display = _Display(chatter)
+    planning = replace(STUDY_PLANNING, planner=args.planner, optimal=not args.satisficing)
     try:
-        with open_engine(
-            2 if args.jobs is None else args.jobs, args.start_method or "fork", args.scheduler, display.status
-        ) as engine:
+        with open_engine(_engine_options(args), display.status) as engine:
             mode = "satisficing, lama-first" if args.satisficing else "optimal, A* with LM-cut"
             chatter.print(f"planner: {args.planner} ({mode}); `onedemo plan` defaults to fast-downward, satisficing")
             chatter.print(f"jobs on {engine.name}: {engine.workers} workers connected")
@@ -113,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
                 chatter.print(f"dashboard: {engine.dashboard}")
             display.where = f"{engine.workers} workers"
             with display.progress:
-                done = _campaigns(args, engine, n, variants, seeds, display)
+                done = _campaigns(args, engine, CampaignOptions(n, variants, planning), seeds, display)
     except (JobError, ClusterError) as err:  # the campaign failed: not bad input
         print(f"error: {err}", file=sys.stderr)
         return 1
@@ -125,8 +126,7 @@ def run(args: argparse.Namespace) -> int:
 def _campaigns(
     args: argparse.Namespace,
     engine: Engine,
-    n: int,
-    variants: tuple[str, ...] | None,
+    options: CampaignOptions,
     seeds: tuple[int, ...] | None,
     display: _Display,
 ) -> CampaignResult | SweepResult:
@@ -135,31 +135,15 @@ def _campaigns(
     from onedemo.app.campaign.sweep import run_sweep
     from onedemo.sim.faults import FAULT_KINDS
 
-    faults = FAULT_KINDS if args.faults else ()
-    optimal = not args.satisficing
+    options = replace(options, faults=FAULT_KINDS if args.faults else ())
     if seeds is None:
-        return run_campaign(
-            n,
-            args.seed or 0,
-            args.out / "logs",
-            variants=variants,
-            planner=args.planner,
-            progress=display.stage,
-            optimal=optimal,
-            faults=faults,
-            engine=engine,
-        )
-    return run_sweep(
-        seeds,
-        n,
-        lambda seed: args.out / "seeds" / str(seed) / "logs",
-        variants=variants,
-        planner=args.planner,
-        progress=display.stage,
-        optimal=optimal,
-        faults=faults,
-        engine=engine,
-    )
+        return run_campaign(args.seed or 0, args.out / "logs", options, engine, display.stage)
+    return run_sweep(seeds, lambda seed: args.out / "seeds" / str(seed) / "logs", options, engine, display.stage)
+
+
+def _engine_options(args: argparse.Namespace) -> EngineOptions:
+    """What ``--jobs``, ``--start-method`` and ``--scheduler`` ask to run the jobs on (2 processes by default)."""
+    return EngineOptions(2 if args.jobs is None else args.jobs, args.start_method or "fork", args.scheduler)
 
 
 def _variants(args: argparse.Namespace) -> tuple[str, ...] | None:
@@ -375,16 +359,16 @@ def print_report(console: Console, report: dict[str, Any]) -> None:
         )
         for column in ("fault", "runs", "fired", "reached", "false successes", "no plan", "extra steps", "time"):
             faults.add_column(column, justify="left" if column == "fault" else "right")
-        for kind, k in report["faults"]["kinds"].items():
-            extra = "n/a" if k["extra_steps_mean"] is None else f"{k['extra_steps_mean']:.2f}"
-            time_s = "n/a" if k["recovery_sim_s_mean"] is None else f"{k['recovery_sim_s_mean']:.1f} s"
+        for kind, fk in report["faults"]["kinds"].items():
+            extra = "n/a" if fk["extra_steps_mean"] is None else f"{fk['extra_steps_mean']:.2f}"
+            time_s = "n/a" if fk["recovery_sim_s_mean"] is None else f"{fk['recovery_sim_s_mean']:.1f} s"
             faults.add_row(
                 kind,
-                str(k["runs"]),
-                str(k["injected"]),
-                f"{k['reached']} ({percent(k['goal_rate'])})",
-                str(k["false_successes"]),
-                str(k["no_plan"]),
+                str(fk["runs"]),
+                str(fk["injected"]),
+                f"{fk['reached']} ({percent(fk['goal_rate'])})",
+                str(fk["false_successes"]),
+                str(fk["no_plan"]),
                 extra,
                 time_s,
             )

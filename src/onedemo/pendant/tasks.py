@@ -25,6 +25,7 @@ from onedemo.app.simulate import execute_folder
 from onedemo.errors import InputError, error_line
 from onedemo.library import load_library
 from onedemo.pendant.refused import PendantError, page_words
+from onedemo.planning.options import PlanOptions
 from onedemo.planning.session import PlanReport
 from onedemo.planning.task import Step
 from onedemo.robot.executor import StepReport
@@ -35,7 +36,11 @@ from onedemo.sim.cell import Cell
 
 @dataclass
 class PlannedTask:
-    """A plan made by the pendant: the report, what it was made from, its folder, and whether it was run."""
+    """The plan the pendant holds: its report, the request it answered (init, goal), its folder, whether it ran.
+
+    Not an answer of its own: the answer is ``report`` (:class:`onedemo.planning.session.PlanReport`); this is the
+    pendant's state around it, kept to run the plan or to plan the same goal again from where the cell is now.
+    """
 
     report: PlanReport
     init: Scene
@@ -64,10 +69,11 @@ def plan_goal(
         raise PendantError("plan: expected goal_facts or goal_scene, found neither", 422)
     lib = load_library(library, must_exist=False)
     try:
-        outcome = plan_library_into_folder(lib, init, goal, goal_facts, folder, planner, timeout_s, cell=cell)
+        options = PlanOptions(planner, timeout_s=timeout_s)
+        planned = plan_library_into_folder(lib, init, goal, goal_facts, folder, options, cell=cell)
     except InputError as err:
         raise PendantError(error_line(err), 422) from err
-    return PlannedTask(outcome.report, init, goal, goal_facts, folder)
+    return PlannedTask(planned.report, init, goal, goal_facts, folder)
 
 
 def plan_doc(plan: PlannedTask) -> dict[str, Any]:

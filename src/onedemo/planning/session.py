@@ -6,8 +6,14 @@ out), declares the init scene's classes as types, grounds the init scene and
 the goal scene with :func:`onedemo.scene.files.scene_network` and conjoins the goal facts given as PDDL.
 :func:`plan_task` runs a registered planner, validates a found plan with unified-planning against the very
 text it will emit, and when there is no plan diagnoses why by relaxed reachability. A goal that holds
-already is solved by the empty plan without calling a planner. :func:`plan_scenes` does both; the result
-is a :class:`PlanReport`, data whatever the outcome.
+already is solved by the empty plan without calling a planner. :func:`plan_scenes` does both.
+
+What planning answers, data whatever the outcome: :func:`plan_task` a :class:`PlanAnswer` (the planner's
+:class:`~onedemo.planning.task.SearchResult`, the validation of its plan or the diagnosis of its absence, and
+from them the ``status`` and ``reason`` every caller reports), :func:`plan_scenes` a :class:`PlanReport`: the
+same answer with what it was planned from (the task, the assembled skills, the grounded init scene), which the
+plan folder, the command line, the campaign, the recovery and the pendant all take. How to plan is one
+:class:`~onedemo.planning.options.PlanOptions`.
 
 Which search: asked for neither an optimal nor a satisficing plan (``optimal=None``, the default), the planner
 first searches for a shortest plan (A* with LM-cut) within :data:`OPTIMAL_BUDGET_S`, or half the time limit when
@@ -30,38 +36,32 @@ from onedemo.planning.diagnose import Diagnosis, diagnose
 from onedemo.planning.goal import parse_goal_facts
 from onedemo.planning.goal_check import impossible_goal
 from onedemo.planning.grounding import holds
+from onedemo.planning.options import PlanOptions
 from onedemo.planning.pddl import Domain, domain_from_skills
-from onedemo.planning.planners import DEFAULT_PLANNER, get_planner
+from onedemo.planning.planners import get_planner
 from onedemo.planning.problem import Fact, build_problem, goal_from_network
-from onedemo.planning.task import PlanningTask, PlanResult, PlanStatus, make_task
+from onedemo.planning.task import PlanningTask, PlanStatus, SearchResult, make_task
 from onedemo.planning.validate import ValidationReport, replay_plan, validate_plan
 from onedemo.scene.files import Scene, scene_network
 from onedemo.scene.network import SemanticNetwork
 from onedemo.scene.predicates import PredicateSet, default_predicates
 from onedemo.skill.model import Skill
 
-DEFAULT_TIMEOUT_S = 60.0
 OPTIMAL_BUDGET_S = 10.0
 """How long the default search looks for a shortest plan before it settles for the first plan it finds."""
 
 
 @dataclass(frozen=True)
-class PlanReport:
-    """Everything one planning call produced.
+class PlanAnswer:
+    """What planning a task answered: the search, the validation of its plan, or the diagnosis of its absence.
 
     Attributes:
-        task: The domain and problem, models and text.
-        assembly: The assembled skills (merged, with subsumption notes).
-        init: The grounded init scene.
-        result: The planner's outcome.
+        result: The planner's search (its status, steps, log and time).
         validation: The validator's verdict on a found plan (``None`` when there is no plan).
         diagnosis: Why there is no plan (``None`` when there is one).
     """
 
-    task: PlanningTask
-    assembly: Assembly
-    init: SemanticNetwork
-    result: PlanResult
+    result: SearchResult
     validation: ValidationReport | None
     diagnosis: Diagnosis | None
 
@@ -92,6 +92,26 @@ class PlanReport:
         if self.diagnosis is not None:
             parts.append(self.diagnosis.reason)
         return "; ".join(parts) or self.result.status.value
+
+
+@dataclass(frozen=True)
+class PlanReport(PlanAnswer):
+    """A plan request's answer with what it was planned from: what the plan folder and every caller take.
+
+    Attributes:
+        task: The domain and problem, models and text.
+        assembly: The assembled skills (merged, with subsumption notes).
+        init: The grounded init scene.
+    """
+
+    task: PlanningTask
+    assembly: Assembly
+    init: SemanticNetwork
+
+    @classmethod
+    def of(cls, answer: PlanAnswer, task: PlanningTask, assembly: Assembly, init: SemanticNetwork) -> PlanReport:
+        """The report of ``answer`` to ``task``, planned with ``assembly``'s skills from ``init``."""
+        return cls(answer.result, answer.validation, answer.diagnosis, task, assembly, init)
 
 
 def assembled_domain(assembly: Assembly, init: SemanticNetwork, predicates: PredicateSet) -> Domain:
@@ -140,45 +160,36 @@ def build_task(
     return make_task(domain, problem), assembly, init_network
 
 
-def plan_task(
-    task: PlanningTask,
-    planner: str = DEFAULT_PLANNER,
-    timeout_s: float = DEFAULT_TIMEOUT_S,
-    optimal: bool | None = None,
-    validator: str = "unified-planning",
-) -> tuple[PlanResult, ValidationReport | None, Diagnosis | None]:
+def plan_task(task: PlanningTask, options: PlanOptions = PlanOptions()) -> PlanAnswer:
     """Plans, validates a found plan, diagnoses a missing one.
 
     Args:
         task: The task.
-        planner: A name of :data:`onedemo.planning.planners.PLANNERS`.
-        timeout_s: Time limit of the planner calls, together.
-        optimal: ``True`` for an optimal plan, ``False`` for a satisficing one, ``None`` for an optimal one when
-            the search for it ends within :data:`OPTIMAL_BUDGET_S` (else a satisficing one, with a note).
-        validator: ``unified-planning`` (the emitted text, read back) or ``replay`` (onedemo's own semantics).
+        options: The planner, the search (``optimal``: see :func:`search`), the time limit and the validator
+            (``unified-planning``: the emitted text, read back; ``replay``: onedemo's own semantics).
     """
     state = frozenset(task.problem.init)
     if all(holds(state, g) for g in task.problem.goal):
-        result = PlanResult(PlanStatus.SOLVED, (), planner, "the goal holds already", optimal=True)
+        result = SearchResult(PlanStatus.SOLVED, (), options.planner, "the goal holds already", optimal=True)
     else:
-        result = search(task, planner, timeout_s, optimal)
+        result = search(task, options.planner, options.timeout_s, options.optimal)
     if result.status == PlanStatus.SOLVED:
-        if validator == "replay":
-            return result, replay_plan(task.domain, task.problem, result.steps), None
-        return result, validate_plan(task.domain_pddl, task.problem_pddl, result.steps), None
+        if options.validator == "replay":
+            return PlanAnswer(result, replay_plan(task.domain, task.problem, result.steps), None)
+        return PlanAnswer(result, validate_plan(task.domain_pddl, task.problem_pddl, result.steps), None)
     diagnosis: Diagnosis | None = diagnose(task.domain, task.problem)
     if result.status != PlanStatus.UNSOLVABLE_PROVEN and diagnosis is not None and not diagnosis.unreachable:
         diagnosis = None  # nothing proven out of reach: do not call a timeout or a crash a conflict
     if result.status == PlanStatus.TIMEOUT:
         result = replace(
             result,
-            reason=f"no plan found within the time limit of {timeout_s:g} s; the task was not proven impossible "
-            "(give the planner more time with --timeout-s)",
+            reason=f"no plan found within the time limit of {options.timeout_s:g} s; the task was not proven "
+            "impossible (give the planner more time with --timeout-s)",
         )
-    return result, None, diagnosis
+    return PlanAnswer(result, None, diagnosis)
 
 
-def search(task: PlanningTask, planner: str, timeout_s: float, optimal: bool | None) -> PlanResult:
+def search(task: PlanningTask, planner: str, timeout_s: float, optimal: bool | None) -> SearchResult:
     """One planner's result for ``task``: the search asked for, or the shortest plan when it is cheap.
 
     With ``optimal=None`` the optimal search gets :data:`OPTIMAL_BUDGET_S` (at most half of ``timeout_s``); when
@@ -204,23 +215,20 @@ def plan_scenes(
     init: Scene,
     goal: Scene | None = None,
     goal_facts: str | None = None,
-    planner: str = DEFAULT_PLANNER,
-    timeout_s: float = DEFAULT_TIMEOUT_S,
-    optimal: bool | None = None,
+    options: PlanOptions = PlanOptions(),
     include_all: bool = False,
     predicates: PredicateSet | None = None,
 ) -> PlanReport:
     """From a library's skills and two scenes to a validated plan, or the reason there is none.
 
     A goal that can never hold (:func:`onedemo.planning.goal_check.impossible_goal`) is answered before any
-    planner runs, with status ``invalid_goal``. ``optimal`` is as for :func:`plan_task` (by default the shortest
+    planner runs, with status ``invalid_goal``. ``options`` are as for :func:`plan_task` (by default the shortest
     plan when its search ends within :data:`OPTIMAL_BUDGET_S`).
     """
     task, assembly, init_network = build_task(skills, init, goal, goal_facts, include_all, predicates)
     words = (predicates or default_predicates()).words()
     impossible = impossible_goal(task, words)
     if impossible is not None:
-        result = PlanResult(PlanStatus.INVALID_GOAL, (), planner, impossible)
-        return PlanReport(task, assembly, init_network, result, None, None)
-    result, validation, diagnosis = plan_task(task, planner, timeout_s, optimal)
-    return PlanReport(task, assembly, init_network, result, validation, diagnosis)
+        refused = PlanAnswer(SearchResult(PlanStatus.INVALID_GOAL, (), options.planner, impossible), None, None)
+        return PlanReport.of(refused, task, assembly, init_network)
+    return PlanReport.of(plan_task(task, options), task, assembly, init_network)

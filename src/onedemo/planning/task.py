@@ -1,11 +1,12 @@
 """A planning task: the domain and problem models with their PDDL text, and what planning it ends in.
 
 A :class:`PlanningTask` is what every planner receives: the models (for planners that compile the task
-first) and the exact PDDL text that is written to the output folder and validated. A :class:`PlanResult`
-is what every planner returns: a :class:`PlanStatus` — solved, proven unsolvable, timeout or error (or a goal
-proven impossible before any planner ran, or a valid plan whose program the arm cannot run: ``unreachable``) — with
-the plan's steps over PDDL names, a reason in words, the planner's log and the time it took. Outcomes are
-data: a planner never raises for "no plan".
+first) and the exact PDDL text that is written to the output folder and validated. A :class:`SearchResult`
+is what one planner search returns: a :class:`PlanStatus` — solved, proven unsolvable, timeout or error (or a
+goal proven impossible before any planner ran, or a valid plan whose program the arm cannot run:
+``unreachable``) — with the plan's steps over PDDL names, a reason in words, the planner's log and the time it
+took. Outcomes are data: a planner never raises for "no plan". A search is not yet an answer: the answer to a
+plan request, its plan validated or its absence diagnosed, is :class:`onedemo.planning.session.PlanAnswer`.
 """
 
 from __future__ import annotations
@@ -47,8 +48,8 @@ class Step:
 
 
 @dataclass(frozen=True)
-class PlanResult:
-    """The outcome of one planner call.
+class SearchResult:
+    """What one planner search returned.
 
     Attributes:
         status: How the call ended.

@@ -105,7 +105,7 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
         "version": 1,
         "overall": {
             "method": headline,
-            "planner": f"{result.planner} ({'optimal' if result.optimal else 'satisficing'})",
+            "planner": f"{result.planning.planner} ({'optimal' if result.planning.optimal else 'satisficing'})",
             **rates(main),
             "ceiling": sum(d["ceiling"] * d["problems"] for d in domains) / len(main) if main else 0.0,
             "best_case": sum(bests[d.volunteer.index] for d in result.demonstrations) / len(main) if main else 0.0,

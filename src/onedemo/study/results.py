@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from onedemo.frozen import FrozenMap
+from onedemo.planning.options import PlanOptions
 from onedemo.scene.predicates import PredicateSet, default_predicates
 from onedemo.skill.conditions import DEFAULT, PAPER, Method
 from onedemo.skill.model import Skill
@@ -57,6 +58,9 @@ QUICK_VARIANTS = ("default", "paper", "split", "frame_nearest")
 STUDY_PLANNER = "fast-downward-driver"
 """Fast Downward by its own driver: the campaign's 1000+ small tasks would spend most of their time in
 unified-planning's PDDL reader otherwise (every found plan is still validated by unified-planning)."""
+STUDY_PLANNING = PlanOptions(STUDY_PLANNER, optimal=True, validator="replay")
+"""How the campaign plans: optimal plans by :data:`STUDY_PLANNER`, each replayed in onedemo's semantics (and checked
+in the reference model later)."""
 
 
 @dataclass(frozen=True)
@@ -182,8 +186,7 @@ class CampaignResult:
         variants: The variants run.
         counts: The distinct work done (planner calls, reference checks, executions).
         seconds: Wall time per stage.
-        planner: The planner's registry name.
-        optimal: Whether plans are optimal.
+        planning: How the campaign planned (the planner, optimal or satisficing).
         faults: The faulted runs of the default method's valid plans (``--faults``; empty otherwise).
         engine: What ran the jobs (not in the report: the report is the same whatever runs them).
         retried: Stage → jobs run again after a worker died or the job raised (not in the report either).
@@ -197,8 +200,7 @@ class CampaignResult:
     variants: tuple[Variant, ...]
     counts: FrozenMap[str, int] = field(default_factory=FrozenMap)
     seconds: FrozenMap[str, float] = field(default_factory=FrozenMap)
-    planner: str = STUDY_PLANNER
-    optimal: bool = True
+    planning: PlanOptions = STUDY_PLANNING
     faults: tuple[FaultOutcome, ...] = ()
     engine: str = ""
     retried: FrozenMap[str, int] = field(default_factory=FrozenMap)

@@ -22,8 +22,11 @@
 7. **Assemble** (:mod:`onedemo.app.campaign.outcomes`): each problem's outcome is built once, from its frozen
    record (:class:`onedemo.app.campaign.problems.ProblemJob`) and the results of the work it shares.
 
-Plans are optimal (A* with LM-cut) by default: on three cubes the search costs nothing next to starting the
-planner, and the shortest program is the one a user wants executed; ``optimal=False`` asks for ``lama-first``.
+What campaign to run is one :class:`CampaignOptions` (volunteers, variants, faults, and how to plan: a
+:class:`onedemo.planning.options.PlanOptions`), what runs its jobs one
+:class:`onedemo.app.campaign.pool.EngineOptions`. Plans are optimal (A* with LM-cut) by default: on three cubes
+the search costs nothing next to starting the planner, and the shortest program is the one a user wants
+executed; ``PlanOptions(optimal=False)`` asks for ``lama-first``.
 
 Planner calls are keyed by their PDDL text and executions by their program and init scene, so identical work
 (a domain repeated across volunteers, an ablation that changes no PDDL) is done once
@@ -40,7 +43,7 @@ from __future__ import annotations
 import time
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -51,6 +54,7 @@ from onedemo.app.campaign.outcomes import assemble_outcomes
 from onedemo.app.campaign.pool import (
     START_METHODS,
     Engine,
+    EngineOptions,
     Progress,
     StartMethod,
     Status,
@@ -61,11 +65,14 @@ from onedemo.app.campaign.pool import (
 from onedemo.app.campaign.problems import pose_problems
 from onedemo.app.campaign.stages import check_plans, classify_plans, execute_programs, plan_problems
 from onedemo.frozen import FrozenMap
-from onedemo.study.results import STUDY_PLANNER, VARIANTS, CampaignResult, FaultOutcome, Variant
+from onedemo.planning.options import PlanOptions
+from onedemo.study.results import STUDY_PLANNING, VARIANTS, CampaignResult, FaultOutcome, Variant
 from onedemo.study.volunteers import make_volunteers
 
 __all__ = [
     "START_METHODS",
+    "CampaignOptions",
+    "EngineOptions",
     "StartMethod",
     "campaign_on",
     "chosen_variants",
@@ -77,29 +84,43 @@ __all__ = [
 ]
 
 
+@dataclass(frozen=True)
+class CampaignOptions:
+    """What campaign to run: its size, its variants, how to plan, and the fault stage.
+
+    Attributes:
+        volunteers: Number of volunteers (N² − N problems).
+        variants: Names of the variants to run (all when ``None``).
+        planning: How to plan (by default the campaign's planner, optimal, each plan replayed in onedemo's
+            semantics: :data:`onedemo.study.results.STUDY_PLANNING`).
+        faults: Fault kinds to run every valid plan of the default method with, one seeded fault per run.
+    """
+
+    volunteers: int = 8
+    variants: tuple[str, ...] | None = None
+    planning: PlanOptions = STUDY_PLANNING
+    faults: tuple[str, ...] = ()
+
+
 @contextmanager
-def open_engine(
-    jobs: int, start_method: StartMethod = "fork", scheduler: str | None = None, status: Status | None = None
-) -> Iterator[Engine]:
-    """The engine the jobs run on: this process, a process pool, or (``scheduler``) a Dask cluster.
+def open_engine(options: EngineOptions = EngineOptions(), status: Status | None = None) -> Iterator[Engine]:
+    """The engine the jobs run on: this process, a process pool, or (``options.scheduler``) a Dask cluster.
 
     Args:
-        jobs: Worker processes of the pool (one or fewer: this process); unused with ``scheduler``.
-        start_method: How the pool's processes start.
-        scheduler: ``tcp://HOST:PORT`` or ``local:N`` for a Dask cluster, ``None`` for the pool.
+        options: The pool's size and start method, or the cluster's scheduler.
         status: Told of the workers and the retries on a cluster.
 
     Raises:
-        ValueError: ``start_method`` is not one of :data:`onedemo.app.campaign.pool.START_METHODS`.
-        InputError: ``scheduler`` is malformed, unreachable, or its workers run another onedemo version.
+        ValueError: ``options.start_method`` is not one of :data:`onedemo.app.campaign.pool.START_METHODS`.
+        InputError: ``options.scheduler`` is malformed, unreachable, or its workers run another onedemo version.
     """
-    if scheduler is None:
-        with process_engine(jobs, start_method) as engine:
+    if options.scheduler is None:
+        with process_engine(options.jobs, options.start_method) as engine:
             yield engine
         return
     from onedemo.app.campaign.cluster import dask_engine
 
-    with dask_engine(scheduler, status) as cluster:
+    with dask_engine(options.scheduler, status) as cluster:
         yield cluster
 
 
@@ -110,95 +131,62 @@ def chosen_variants(variants: Iterable[str] | None) -> tuple[Variant, ...]:
 
 
 def run_campaign(
-    n: int,
     seed: int,
     folder: Path,
-    jobs: int = 1,
-    variants: Iterable[str] | None = None,
-    planner: str = STUDY_PLANNER,
+    options: CampaignOptions = CampaignOptions(),
+    engine: Engine | EngineOptions = EngineOptions(),
     progress: Progress | None = None,
-    optimal: bool = True,
-    start_method: StartMethod = "fork",
-    faults: tuple[str, ...] = (),
-    scheduler: str | None = None,
     status: Status | None = None,
-    engine: Engine | None = None,
 ) -> CampaignResult:
     """Runs the whole campaign.
 
     Args:
-        n: Number of volunteers (N² − N problems).
         seed: Seed of everything random (volunteers, arrangements, human variation, camera noise).
         folder: Where logs go.
-        jobs: Worker processes for demonstrating, planning, checking and execution.
-        variants: Names of the variants to run (all when ``None``).
-        planner: The planner's registry name.
+        options: The campaign: volunteers, variants, planning, faults.
+        engine: An engine already open (from :func:`open_engine`), or what to open one on.
         progress: ``progress(stage, total)`` returns a callable ticked once per finished job.
-        optimal: Optimal plans (A* with LM-cut) rather than ``lama-first``.
-        start_method: How worker processes start, ``fork`` or ``spawn``; the result is the same.
-        faults: Fault kinds to run every valid plan of the default method with, one seeded fault per run.
-        scheduler: A Dask cluster to run the jobs on (``tcp://HOST:PORT`` or ``local:N``) instead of the pool.
-        status: Told of the workers and the retries on a cluster.
-        engine: An engine already open (from :func:`open_engine`); ``jobs``, ``start_method``, ``scheduler``
-            and ``status`` are then unused.
+        status: Told of the workers and the retries on a cluster opened here.
 
     Returns:
         The result (``seconds`` holds the wall time of each stage, ``retried`` the jobs run again).
 
     Raises:
-        ValueError: ``start_method`` is not one of :data:`onedemo.app.campaign.pool.START_METHODS`.
-        InputError: ``scheduler`` is malformed, unreachable, or its workers run another onedemo version.
+        ValueError: The start method is not one of :data:`onedemo.app.campaign.pool.START_METHODS`.
+        InputError: The scheduler is malformed, unreachable, or its workers run another onedemo version.
         JobError: A job failed on every try on the cluster.
     """
-    if engine is None:
-        with open_engine(jobs, start_method, scheduler, status) as opened:
-            return run_campaign(
-                n,
-                seed,
-                folder,
-                variants=variants,
-                planner=planner,
-                progress=progress,
-                optimal=optimal,
-                faults=faults,
-                engine=opened,
-            )
+    if isinstance(engine, EngineOptions):
+        with open_engine(engine, status) as opened:
+            return run_campaign(seed, folder, options, opened, progress)
     pool = WorkerPool(engine, progress or silent)
-    result = campaign_on(pool, n, seed, folder, chosen_variants(variants), planner, optimal, faults)
+    result = campaign_on(pool, seed, folder, options)
     return replace(result, retried=FrozenMap(sorted(engine.retried().items())))
 
 
-def campaign_on(
-    pool: WorkerPool,
-    n: int,
-    seed: int,
-    folder: Path,
-    chosen: tuple[Variant, ...],
-    planner: str = STUDY_PLANNER,
-    optimal: bool = True,
-    faults: tuple[str, ...] = (),
-) -> CampaignResult:
+def campaign_on(pool: WorkerPool, seed: int, folder: Path, options: CampaignOptions) -> CampaignResult:
     """The campaign of one seed, its jobs on ``pool`` (the arguments are :func:`run_campaign`'s)."""
     clock = _Clock()
-    volunteers = make_volunteers(n, np.random.default_rng(seed))
+    chosen = chosen_variants(options.variants)
+    volunteers = make_volunteers(options.volunteers, np.random.default_rng(seed))
     demonstrated = demonstrate_volunteers(volunteers, folder, seed, chosen, pool)
     clock.lap("demonstrating, learning")
     posed = pose_problems(volunteers, demonstrated, chosen)
     clock.lap("posing problems")
-    replies = plan_problems(posed, pool, planner, optimal)
+    answers = plan_problems(posed, pool, options.planning)
     clock.lap("planning")
-    work = classify_plans(posed, replies)
+    work = classify_plans(posed, answers)
     clock.lap("classifying plans")
     checked = check_plans(work, pool)
     clock.lap("checking plans")
     ran = execute_programs(work, pool)
     clock.lap("executing in physics")
     faulted: tuple[FaultOutcome, ...] = ()
-    if faults:
-        faulted = run_faults(fault_jobs(posed, work, checked, seed, faults, planner), pool)
+    if options.faults:
+        faulted = run_faults(fault_jobs(posed, work, checked, seed, options.faults, options.planning.planner), pool)
         clock.lap("faulted runs")
     counts = {
-        "planner_calls": len(replies),
+        "planner_calls": len(answers),
         "reference_checks": len(checked),
         "executions": len(ran) + sum(job.closed_loop for job in work.executions.values()),
     }
@@ -208,13 +196,12 @@ def campaign_on(
         skills=FrozenMap(
             ((v.name, d.demonstration.volunteer.index), d.skills[v.name]) for d in demonstrated for v in chosen
         ),
-        outcomes=assemble_outcomes(posed, replies, work, checked, ran),
+        outcomes=assemble_outcomes(posed, answers, work, checked, ran),
         flips=FrozenMap((key, sum(d.flips[key] for d in demonstrated)) for key in FLIP_COUNTS),
         variants=chosen,
         counts=FrozenMap(counts),
         seconds=FrozenMap(clock.seconds),
-        planner=planner,
-        optimal=optimal,
+        planning=options.planning,
         faults=faulted,
         engine=pool.engine.name,
     )

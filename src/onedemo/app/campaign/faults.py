@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import tempfile
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -108,7 +108,7 @@ def run_faults(jobs: list[FaultJob], pool: WorkerPool) -> tuple[FaultOutcome, ..
 
 def execute_faulted(job: FaultJob) -> FaultOutcome:
     """Writes the plan folder and runs it with the job's fault, monitored and recovering."""
-    from onedemo.app.recovery import RecoveryConfig
+    from onedemo.app.recovery import REPLANNING, RecoveryConfig
     from onedemo.app.simulate import simulate_folder
     from onedemo.robot.executor import ExecutorConfig
 
@@ -117,7 +117,7 @@ def execute_faulted(job: FaultJob) -> FaultOutcome:
         files = render_plan_folder(job.report, job.init, job.goal)
     except ProgramError as err:
         return FaultOutcome(job.kind, job.seed, planned, reason=f"no program: {err.message}")
-    recovery = RecoveryConfig(planner=job.planner, optimal=True)
+    recovery = RecoveryConfig(planning=replace(REPLANNING, planner=job.planner))
     with tempfile.TemporaryDirectory(prefix="onedemo-faults-") as tmp:
         for name, text in files.items():
             (Path(tmp) / name).write_text(text, encoding="utf-8")

@@ -23,10 +23,9 @@ from pathlib import Path
 
 from onedemo.app.plan import render_plan_folder
 from onedemo.errors import ProgramError
-from onedemo.planning.diagnose import Diagnosis
-from onedemo.planning.session import PlanReport, plan_task
-from onedemo.planning.task import PlanningTask, PlanResult
-from onedemo.planning.validate import ValidationReport
+from onedemo.planning.options import PlanOptions
+from onedemo.planning.session import PlanAnswer, PlanReport, plan_task
+from onedemo.planning.task import PlanningTask
 from onedemo.scene.files import Scene
 from onedemo.skill.model import Skill
 from onedemo.study.arrangement import Arrangement
@@ -43,20 +42,10 @@ RunKey = tuple[TaskKey, int, int, tuple[str, ...]]
 
 @dataclass(frozen=True)
 class PlanJob:
-    """One planner call."""
+    """One planner call: the task and how to plan it."""
 
     task: PlanningTask
-    planner: str
-    optimal: bool
-
-
-@dataclass(frozen=True)
-class PlanReply:
-    """What a planner call gave: the plan, its validation, or the diagnosis of its absence."""
-
-    result: PlanResult
-    validation: ValidationReport | None
-    diagnosis: Diagnosis | None
+    options: PlanOptions
 
 
 @dataclass(frozen=True)
@@ -104,9 +93,9 @@ class Runs:
     closed_loop: Run | None
 
 
-def plan(job: PlanJob) -> PlanReply:
-    """Plans one task, each found plan replayed in onedemo's semantics (and checked in the reference model later)."""
-    return PlanReply(*plan_task(job.task, job.planner, optimal=job.optimal, validator="replay"))
+def plan(job: PlanJob) -> PlanAnswer:
+    """Plans one task (the campaign replays a found plan in onedemo's semantics; the reference model checks it)."""
+    return plan_task(job.task, job.options)
 
 
 def check(job: CheckJob) -> ReferenceCheck:

@@ -11,17 +11,17 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from onedemo.app.campaign.jobs import CheckKey, PlanReply, RunKey, Runs, TaskKey
+from onedemo.app.campaign.jobs import CheckKey, RunKey, Runs, TaskKey
 from onedemo.app.campaign.problems import LearntDomain, Posed, ProblemJob
 from onedemo.app.campaign.stages import Work, plan_report
-from onedemo.planning.session import PlanReport
+from onedemo.planning.session import PlanAnswer, PlanReport
 from onedemo.study.reference import ReferenceCheck
 from onedemo.study.results import Outcome
 
 
 def assemble_outcomes(
     posed: Posed,
-    replies: Mapping[TaskKey, PlanReply],
+    answers: Mapping[TaskKey, PlanAnswer],
     work: Work,
     checked: Mapping[CheckKey, ReferenceCheck],
     ran: Mapping[RunKey, Runs],
@@ -30,7 +30,7 @@ def assemble_outcomes(
     return tuple(
         outcome_of(
             problem,
-            plan_report(posed, replies, problem),
+            plan_report(posed, answers, problem),
             posed.domains[problem.domain],
             None if problem.check is None else checked[problem.check],
             None if problem.run is None else ran[problem.run],

@@ -163,6 +163,21 @@ class WorkerPool:
     scope: str = ""
 
 
+@dataclass(frozen=True)
+class EngineOptions:
+    """What to run the jobs on.
+
+    Attributes:
+        jobs: Worker processes of the pool (one or fewer: this process); unused with ``scheduler``.
+        start_method: How the pool's processes start, ``fork`` or ``spawn``; the result is the same.
+        scheduler: ``tcp://HOST:PORT`` or ``local:N`` for a Dask cluster, ``None`` for the pool.
+    """
+
+    jobs: int = 1
+    start_method: StartMethod = "fork"
+    scheduler: str | None = None
+
+
 def silent(stage: str, total: int) -> Callable[[], None]:
     """A progress display that shows nothing."""
     return lambda: None

@@ -25,7 +25,6 @@ from onedemo.app.campaign.jobs import (
     CheckKey,
     ExecutionJob,
     PlanJob,
-    PlanReply,
     RunKey,
     Runs,
     TaskKey,
@@ -36,7 +35,8 @@ from onedemo.app.campaign.jobs import (
 from onedemo.app.campaign.pool import WorkerPool, run_jobs
 from onedemo.app.campaign.problems import LearntDomain, Posed, ProblemJob
 from onedemo.frozen import FrozenMap
-from onedemo.planning.session import PlanReport
+from onedemo.planning.options import PlanOptions
+from onedemo.planning.session import PlanAnswer, PlanReport
 from onedemo.skill.model import Skill
 from onedemo.study.reference import ReferenceCheck
 
@@ -74,35 +74,32 @@ def _labels(
     return [first[key] for key in keys]
 
 
-def plan_problems(posed: Posed, pool: WorkerPool, planner: str, optimal: bool) -> FrozenMap[TaskKey, PlanReply]:
+def plan_problems(posed: Posed, pool: WorkerPool, options: PlanOptions) -> FrozenMap[TaskKey, PlanAnswer]:
     """One planner call per distinct task."""
     keys = sorted(posed.tasks)
-    jobs = [PlanJob(posed.tasks[k], planner, optimal) for k in keys]
-    replies = run_jobs(pool, "planning", plan, jobs, _labels(posed.problems, keys, lambda p: p.task))
-    return FrozenMap(zip(keys, replies, strict=True))
+    jobs = [PlanJob(posed.tasks[k], options) for k in keys]
+    answers = run_jobs(pool, "planning", plan, jobs, _labels(posed.problems, keys, lambda p: p.task))
+    return FrozenMap(zip(keys, answers, strict=True))
 
 
-def plan_report(posed: Posed, replies: Mapping[TaskKey, PlanReply], problem: ProblemJob) -> PlanReport:
-    """The planning report of one problem: its task's reply in its domain and init scene."""
-    reply = replies[problem.task]
-    return PlanReport(
+def plan_report(posed: Posed, answers: Mapping[TaskKey, PlanAnswer], problem: ProblemJob) -> PlanReport:
+    """The planning report of one problem: its task's answer in its domain and init scene."""
+    return PlanReport.of(
+        answers[problem.task],
         posed.tasks[problem.task],
         posed.domains[problem.domain].assembly,
         posed.networks[problem.init],
-        reply.result,
-        reply.validation,
-        reply.diagnosis,
     )
 
 
-def classify_plans(posed: Posed, replies: Mapping[TaskKey, PlanReply]) -> Work:
+def classify_plans(posed: Posed, answers: Mapping[TaskKey, PlanAnswer]) -> Work:
     """Keys every planned problem's check and execution, collecting the distinct ones."""
     problems = []
     checks: dict[CheckKey, CheckJob] = {}
     runs: dict[RunKey, tuple[PlanReport, tuple[Skill, ...]]] = {}
     closed_loop: set[RunKey] = set()
     for problem in posed.problems:
-        report = plan_report(posed, replies, problem)
+        report = plan_report(posed, answers, problem)
         if not report.is_solved:
             problems.append(problem)
             continue

@@ -15,11 +15,11 @@ from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 
-from onedemo.app.campaign import campaign_on, chosen_variants, open_engine
-from onedemo.app.campaign.pool import Engine, InProcess, Progress, StartMethod, Status, WorkerPool, silent
+from onedemo.app.campaign import CampaignOptions, campaign_on, open_engine
+from onedemo.app.campaign.pool import Engine, EngineOptions, InProcess, Progress, Status, WorkerPool, silent
 from onedemo.errors import InputError
 from onedemo.frozen import FrozenMap
-from onedemo.study.results import STUDY_PLANNER, CampaignResult
+from onedemo.study.results import CampaignResult
 
 MAX_SEEDS = 1000
 _RANGE = re.compile(r"^(\d+)-(\d+)$")
@@ -80,59 +80,34 @@ def _together(one: Callable[[int], CampaignResult], order: Sequence[int]) -> lis
 
 def run_sweep(
     seeds: Iterable[int],
-    n: int,
     folder_of: Callable[[int], Path],
-    jobs: int = 1,
-    variants: Iterable[str] | None = None,
-    planner: str = STUDY_PLANNER,
+    options: CampaignOptions = CampaignOptions(),
+    engine: Engine | EngineOptions = EngineOptions(),
     progress: Progress | None = None,
-    optimal: bool = True,
-    start_method: StartMethod = "fork",
-    faults: tuple[str, ...] = (),
-    scheduler: str | None = None,
     status: Status | None = None,
-    engine: Engine | None = None,
 ) -> SweepResult:
     """Runs one campaign per seed, together, on one engine (the other arguments are ``run_campaign``'s).
 
     Args:
         seeds: The seeds.
-        n: Volunteers per campaign.
         folder_of: Where a seed's logs go.
-        jobs: Worker processes of the pool.
-        variants: Names of the variants (all when ``None``).
-        planner: The planner's registry name.
+        options: Every seed's campaign: volunteers, variants, planning, faults.
+        engine: An engine already open, or what to open one on.
         progress: ``progress(stage, total)`` returns a callable ticked once per finished job (of any seed).
-        optimal: Optimal plans.
-        start_method: How the pool's processes start.
-        faults: Fault kinds for the fault stage.
-        scheduler: A Dask cluster instead of the pool.
-        status: Told of the workers and the retries on a cluster.
-        engine: An engine already open; ``jobs``, ``start_method``, ``scheduler`` and ``status`` are then unused.
+        status: Told of the workers and the retries on a cluster opened here.
 
     Raises:
         JobError: A job failed on every try on the cluster (the other seeds are abandoned).
     """
-    if engine is None:
-        with open_engine(jobs, start_method, scheduler, status) as opened:
-            return run_sweep(
-                seeds,
-                n,
-                folder_of,
-                variants=variants,
-                planner=planner,
-                progress=progress,
-                optimal=optimal,
-                faults=faults,
-                engine=opened,
-            )
-    chosen = chosen_variants(variants)
+    if isinstance(engine, EngineOptions):
+        with open_engine(engine, status) as opened:
+            return run_sweep(seeds, folder_of, options, opened, progress)
     order = sorted(set(seeds))
     on = engine
 
     def one(seed: int) -> CampaignResult:
         pool = WorkerPool(on, progress or silent, f"seed {seed}")
-        return campaign_on(pool, n, seed, folder_of(seed), chosen, planner, optimal, faults)
+        return campaign_on(pool, seed, folder_of(seed), options)
 
     results = [one(seed) for seed in order] if isinstance(engine, InProcess) else _together(one, order)
     return SweepResult(

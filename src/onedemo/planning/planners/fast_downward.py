@@ -18,7 +18,7 @@ import time
 from typing import Any
 
 from onedemo.planning.planners.failure import failure_reason
-from onedemo.planning.task import PlanningTask, PlanResult, PlanStatus, Step
+from onedemo.planning.task import PlanningTask, PlanStatus, SearchResult, Step
 from onedemo.planning.up_io import read_up_problem
 
 ALIAS = "lama-first"
@@ -29,7 +29,7 @@ class FastDownward:
 
     name = "fast-downward"
 
-    def solve(self, task: PlanningTask, timeout_s: float, optimal: bool = False) -> PlanResult:
+    def solve(self, task: PlanningTask, timeout_s: float, optimal: bool = False) -> SearchResult:
         """Plans with Fast Downward."""
         from unified_planning.engines import PlanGenerationResultStatus as UpStatus
         from unified_planning.exceptions import UPException
@@ -40,7 +40,7 @@ class FastDownward:
         try:
             problem = read_up_problem(task.domain_pddl, task.problem_pddl)
         except (UPException, SyntaxError, ValueError) as err:
-            return PlanResult(PlanStatus.ERROR, (), self.name, f"unified-planning could not read the task: {err}")
+            return SearchResult(PlanStatus.ERROR, (), self.name, f"unified-planning could not read the task: {err}")
         with _engine(optimal) as planner:
             result: Any = planner.solve(problem, timeout=timeout_s)
         elapsed = time.monotonic() - start
@@ -50,14 +50,14 @@ class FastDownward:
             steps = tuple(
                 Step(a.action.name, tuple(p.object().name for p in a.actual_parameters)) for a in result.plan.actions
             )
-            return PlanResult(PlanStatus.SOLVED, steps, self.name, "", log, elapsed)
+            return SearchResult(PlanStatus.SOLVED, steps, self.name, "", log, elapsed)
         if status == UpStatus.UNSOLVABLE_PROVEN:
             reason = "Fast Downward proved the task unsolvable"
-            return PlanResult(PlanStatus.UNSOLVABLE_PROVEN, (), self.name, reason, log, elapsed)
+            return SearchResult(PlanStatus.UNSOLVABLE_PROVEN, (), self.name, reason, log, elapsed)
         if status == UpStatus.TIMEOUT:
-            return PlanResult(PlanStatus.TIMEOUT, (), self.name, f"no plan within {timeout_s:g} s", log, elapsed)
+            return SearchResult(PlanStatus.TIMEOUT, (), self.name, f"no plan within {timeout_s:g} s", log, elapsed)
         reason = failure_reason(f"Fast Downward ended with status {status.name}", log)
-        return PlanResult(PlanStatus.ERROR, (), self.name, reason, log, elapsed)
+        return SearchResult(PlanStatus.ERROR, (), self.name, reason, log, elapsed)
 
 
 def _engine(optimal: bool) -> Any:

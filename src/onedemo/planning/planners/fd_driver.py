@@ -26,7 +26,7 @@ import time
 from pathlib import Path
 
 from onedemo.planning.planners.failure import failure_reason
-from onedemo.planning.task import PlanningTask, PlanResult, PlanStatus, Step
+from onedemo.planning.task import PlanningTask, PlanStatus, SearchResult, Step
 
 UNSOLVABLE = (10, 11)
 OUT_OF_TIME = (21, 23)
@@ -38,7 +38,7 @@ class FastDownwardDriver:
 
     name = "fast-downward-driver"
 
-    def solve(self, task: PlanningTask, timeout_s: float, optimal: bool = False) -> PlanResult:
+    def solve(self, task: PlanningTask, timeout_s: float, optimal: bool = False) -> SearchResult:
         """Plans with Fast Downward's translator (in process) and its search binary."""
         start = time.monotonic()
         with tempfile.TemporaryDirectory(prefix="onedemo-fd-") as tmp:
@@ -47,7 +47,7 @@ class FastDownwardDriver:
             (folder / "problem.pddl").write_text(task.problem_pddl, encoding="utf-8")
             code, log = _translate(folder)
             if code != 0:
-                return PlanResult(
+                return SearchResult(
                     PlanStatus.ERROR,
                     (),
                     self.name,
@@ -67,7 +67,7 @@ class FastDownwardDriver:
                     )
             except subprocess.TimeoutExpired as err:
                 out = err.stdout.decode(errors="replace") if isinstance(err.stdout, bytes) else ""
-                return PlanResult(
+                return SearchResult(
                     PlanStatus.TIMEOUT,
                     (),
                     self.name,
@@ -80,14 +80,14 @@ class FastDownwardDriver:
             plan = folder / "sas_plan"
             if done.returncode == 0 and plan.exists():
                 steps = tuple(_step(line) for line in plan.read_text().splitlines() if line.startswith("("))
-                return PlanResult(PlanStatus.SOLVED, steps, self.name, "", log, elapsed)
+                return SearchResult(PlanStatus.SOLVED, steps, self.name, "", log, elapsed)
         if done.returncode in UNSOLVABLE:
-            return PlanResult(
+            return SearchResult(
                 PlanStatus.UNSOLVABLE_PROVEN, (), self.name, "Fast Downward proved the task unsolvable", log, elapsed
             )
         if done.returncode in OUT_OF_TIME:
-            return PlanResult(PlanStatus.TIMEOUT, (), self.name, f"no plan within {timeout_s:g} s", log, elapsed)
-        return PlanResult(
+            return SearchResult(PlanStatus.TIMEOUT, (), self.name, f"no plan within {timeout_s:g} s", log, elapsed)
+        return SearchResult(
             PlanStatus.ERROR, (), self.name, f"Fast Downward's search ended with code {done.returncode}", log, elapsed
         )
 

@@ -19,7 +19,7 @@ from pathlib import Path
 from onedemo.planning.pddl import format_domain_model
 from onedemo.planning.planners.strips import compile_strips
 from onedemo.planning.problem import format_problem
-from onedemo.planning.task import PlanningTask, PlanResult, PlanStatus, Step
+from onedemo.planning.task import PlanningTask, PlanStatus, SearchResult, Step
 
 NO_SOLUTION = "No solution could be found"
 
@@ -29,7 +29,7 @@ class Pyperplan:
 
     name = "pyperplan"
 
-    def solve(self, task: PlanningTask, timeout_s: float, optimal: bool = False) -> PlanResult:
+    def solve(self, task: PlanningTask, timeout_s: float, optimal: bool = False) -> SearchResult:
         """Plans with pyperplan."""
         domain, problem = compile_strips(task.domain, task.problem)
         search, heuristic = ("astar", "lmcut") if optimal else ("gbf", "hff")
@@ -43,18 +43,20 @@ class Pyperplan:
                 done = subprocess.run(command, cwd=work, capture_output=True, text=True, timeout=timeout_s, check=False)
             except subprocess.TimeoutExpired as err:
                 log = _text(err.stdout) + _text(err.stderr)
-                return PlanResult(PlanStatus.TIMEOUT, (), self.name, f"no plan within {timeout_s:g} s", log, timeout_s)
+                return SearchResult(
+                    PlanStatus.TIMEOUT, (), self.name, f"no plan within {timeout_s:g} s", log, timeout_s
+                )
             elapsed = time.monotonic() - start
             log = done.stdout + done.stderr
             solution = work / "problem.pddl.soln"
             if done.returncode == 0 and solution.exists():
                 steps = tuple(_step(line) for line in solution.read_text(encoding="utf-8").splitlines() if line.strip())
-                return PlanResult(PlanStatus.SOLVED, steps, self.name, "", log, elapsed)
+                return SearchResult(PlanStatus.SOLVED, steps, self.name, "", log, elapsed)
         if done.returncode == 0 and NO_SOLUTION in log:
-            return PlanResult(
+            return SearchResult(
                 PlanStatus.UNSOLVABLE_PROVEN, (), self.name, "pyperplan exhausted the search space", log, elapsed
             )
-        return PlanResult(
+        return SearchResult(
             PlanStatus.ERROR, (), self.name, f"pyperplan exited with code {done.returncode}", log, elapsed
         )
 
