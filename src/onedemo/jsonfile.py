@@ -15,10 +15,18 @@ import re
 import stat
 import sys
 import tempfile
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeAlias, TypeGuard
 
 from onedemo.errors import InputError
+
+JsonValue: TypeAlias = "bool | int | float | str | Sequence[JsonValue] | Mapping[str, JsonValue] | None"
+"""A JSON value as onedemo writes it: any sequence is written as an array, any mapping with string keys as an
+object (so that a tuple or a :class:`onedemo.frozen.FrozenMap` is a value as it is)."""
+JsonObject: TypeAlias = "dict[str, JsonValue]"
+"""A JSON object onedemo writes (a record, a report, an answer of the pendant): built field by field, then
+dumped."""
 
 LOG_MAX_BYTES = 4 * 2**30
 """The largest demonstration log read (4 GiB): a million frames of a small cell take about 700 MB."""
@@ -191,7 +199,7 @@ def _line_of_refusal(text: str) -> int:
     decoder = json.JSONDecoder(parse_constant=_reject_constant, object_pairs_hook=_unique_keys)
     plain_object = json.decoder.JSONObject  # type: ignore[attr-defined]
 
-    def parse_object(s_and_end: tuple[str, int], *args: Any) -> Any:
+    def parse_object(s_and_end: tuple[str, int], *args: object) -> object:
         try:
             return plain_object(s_and_end, *args)
         except _RefusedError as err:
@@ -210,7 +218,7 @@ def _line_of_refusal(text: str) -> int:
     return 0
 
 
-def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+def _unique_keys(pairs: list[tuple[str, object]]) -> dict[str, object]:
     value = dict(pairs)
     if len(value) != len(pairs):
         seen: set[str] = set()
@@ -232,7 +240,7 @@ def _reject_constant(name: str) -> float:
 _DECODER = json.JSONDecoder(parse_constant=_reject_constant, object_pairs_hook=_unique_keys)
 
 
-def is_number(value: object) -> bool:
+def is_number(value: object) -> TypeGuard[int | float]:
     """Whether ``value`` is a finite JSON number (not a bool) that fits a float."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         return False

@@ -64,7 +64,7 @@ def pddl_name(name: str, reserved: frozenset[str] = frozenset()) -> str:
     """The legal PDDL name of a user name (injective; :func:`original_name` inverts it).
 
     Args:
-        name: Any non-empty string.
+        name: A non-empty string.
         reserved: Names the result must not equal (type names of the domain, for objects).
 
     Returns:

@@ -20,7 +20,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
 
 from onedemo.app.workspace import check_workspace
 from onedemo.codegen.cell import CellConfig, CellError, default_cell, load_cell
@@ -29,7 +28,7 @@ from onedemo.codegen.program import Program, format_drl_program, program_from_pl
 from onedemo.codegen.urscript import format_urscript_program
 from onedemo.demo.log import read_scene
 from onedemo.errors import InputError, LibraryError
-from onedemo.jsonfile import dumps, read_json, read_text, write_atomic
+from onedemo.jsonfile import JsonObject, dumps, read_json, read_text, write_atomic
 from onedemo.library import PREDICATES_FILE, Library, load_library
 from onedemo.names import original_name
 from onedemo.planning.contracts import contract_json
@@ -244,12 +243,12 @@ def read_cell(path: Path | str | None) -> CellFile | None:
     return CellFile(load_cell(Path(path)), read_text(Path(path), CellError))
 
 
-def plan_json(report: PlanReport) -> dict[str, Any]:
+def plan_json(report: PlanReport) -> JsonObject:
     """``plan.json``: the steps with original names and their whole contracts, the planner, its search, the goal.
 
     Its ``status`` is ``solved``, or ``unreachable`` with the ``reason`` when the arm cannot run the plan.
     """
-    search: dict[str, Any] = {"search": "optimal" if report.result.optimal else "satisficing"}
+    search: JsonObject = {"search": "optimal" if report.result.optimal else "satisficing"}
     if report.result.note:
         search["search_note"] = report.result.note
     refused = {"reason": report.reason} if report.result.status == PlanStatus.UNREACHABLE else {}

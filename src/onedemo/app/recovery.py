@@ -34,13 +34,13 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from enum import Enum
-from typing import Any
 
 import numpy as np
 
 from onedemo.app.plan import plan_program
 from onedemo.codegen.cell import CellConfig
 from onedemo.codegen.program import format_drl_program
+from onedemo.jsonfile import JsonObject
 from onedemo.planning.assembly import assemble
 from onedemo.planning.grounding import apply, ground_step
 from onedemo.planning.options import PlanOptions
@@ -114,7 +114,7 @@ class Recovery:
     diagnosis: tuple[str, ...] = ()
     optimal_steps: int | None = None
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         """The entry of ``final.json``'s ``recoveries``."""
         return {
             "step": self.step,

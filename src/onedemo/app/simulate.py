@@ -28,7 +28,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TypedDict
 
 from onedemo.app.plan import CELL_FILE, SKILLS_FILE, read_plan_skills
 from onedemo.app.recovery import Recovery, RecoveryConfig, run_recovering
@@ -36,7 +36,7 @@ from onedemo.app.run_report import REPORT_FILE, ReportRequest, camera_of, write_
 from onedemo.codegen.cell import load_cell
 from onedemo.demo.log import read_scene
 from onedemo.errors import InputError, ProgramError
-from onedemo.jsonfile import dumps, read_text, write_atomic
+from onedemo.jsonfile import JsonObject, dumps, read_text, write_atomic
 from onedemo.library import PREDICATES_FILE
 from onedemo.planning.problem import goal_triplets
 from onedemo.robot.contract import StepBinding, bindings_from_plan, goal_from_plan, unmet_goal
@@ -267,21 +267,30 @@ def _run(
     )
 
 
-def final_json(result: SimulationResult, cell: Cell, source: str) -> dict[str, Any]:
+def final_json(result: SimulationResult, cell: Cell, source: str) -> JsonObject:
     """``final.json``: the cell's end state as a scene file, ``goal_reached`` and, when monitored, the recoveries."""
-    final: dict[str, Any] = json.loads(format_scene(cell.scene(source)))
+    final: JsonObject = json.loads(format_scene(cell.scene(source)))
     final["goal_reached"] = result.reached
     execution = result.execution
     if execution.stop is not None:
         final["stop"] = execution.stop.to_json(execution.failed_step, execution.stop_line)
     if result.monitored:
-        final.update(monitored_json(result))
-        if result.person is None:
-            del final["person"]  # final.json names a person only when one must act
+        monitored = monitored_json(result)
+        final["recoveries"], final["faults"] = monitored["recoveries"], monitored["faults"]
+        if monitored["person"] is not None:  # final.json names a person only when one must act
+            final["person"] = monitored["person"]
     return final
 
 
-def monitored_json(result: SimulationResult) -> dict[str, Any]:
+class Monitored(TypedDict):
+    """The monitored part of a simulation's documents."""
+
+    recoveries: list[JsonObject]
+    faults: list[JsonObject]
+    person: str | None
+
+
+def monitored_json(result: SimulationResult) -> Monitored:
     """The monitored part of a simulation's documents: ``recoveries``, ``faults`` and ``person`` (``None`` if none).
 
     Args:

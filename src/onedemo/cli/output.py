@@ -11,8 +11,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
 
 from rich.console import Console
 from rich.markup import escape
@@ -53,7 +53,7 @@ class Output:
         if not self.quiet:
             self.err.print(markup)
 
-    def document(self, value: dict[str, Any]) -> None:
+    def document(self, value: Mapping[str, object]) -> None:
         """The JSON result (stdout), when asked for."""
         if self.json:
             sys.stdout.write(json.dumps(value, sort_keys=True, ensure_ascii=False) + "\n")

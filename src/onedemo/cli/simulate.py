@@ -16,10 +16,11 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from onedemo.cli.output import Output, add_output_arguments, said
 from onedemo.errors import InputError
+from onedemo.jsonfile import JsonObject
 from onedemo.library import load_library
 
 if TYPE_CHECKING:  # MuJoCo is imported only when a simulation runs, so that other commands never need it
@@ -99,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     return 0 if result.reached else 1
 
 
-def result_json(result: SimulationResult, closed_loop: bool) -> dict[str, Any]:
+def result_json(result: SimulationResult, closed_loop: bool) -> JsonObject:
     """The simulation as JSON: the verdict, each step with its failed checks, the unmet goal facts."""
     execution = result.execution
     return {
@@ -130,13 +131,13 @@ def result_json(result: SimulationResult, closed_loop: bool) -> dict[str, Any]:
     }
 
 
-def _monitored(result: SimulationResult) -> dict[str, Any]:
+def _monitored(result: SimulationResult) -> JsonObject:
     """The recoveries, the faults (only their kind, step and words) and what a person must do."""
     from onedemo.app.simulate import monitored_json
 
     monitored = monitored_json(result)
-    monitored["faults"] = [{key: fault[key] for key in _FAULT_KEYS} for fault in monitored["faults"]]
-    return monitored
+    faults = [{key: fault[key] for key in _FAULT_KEYS} for fault in monitored["faults"]]
+    return {"recoveries": monitored["recoveries"], "faults": faults, "person": monitored["person"]}
 
 
 def print_result(output: Output, result: SimulationResult, folder: Path, closed_loop: bool = False) -> None:

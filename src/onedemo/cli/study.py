@@ -22,10 +22,10 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TaskID, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from onedemo.app.campaign.pool import START_METHODS, EngineOptions
@@ -39,7 +39,9 @@ if TYPE_CHECKING:
     from onedemo.app.campaign import CampaignOptions
     from onedemo.app.campaign.pool import Engine
     from onedemo.app.campaign.sweep import SweepResult
+    from onedemo.study.report_data import Report
     from onedemo.study.results import CampaignResult
+    from onedemo.study.sweep import Interval, SweepReport
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -186,7 +188,7 @@ class _Display:
             transient=False,
         )
         self.where = ""
-        self.tasks: dict[str, Any] = {}
+        self.tasks: dict[str, TaskID] = {}
 
     def stage(self, name: str, total: int) -> Callable[[], None]:
         if name in self.tasks:
@@ -265,7 +267,7 @@ def _sweep(
     return 0
 
 
-def print_sweep(console: Console, report: Mapping[str, Any]) -> None:
+def print_sweep(console: Console, report: SweepReport) -> None:
     """Every variant's means and intervals across the seeds."""
     from onedemo.study.report_data import MEASURES, variant_order
 
@@ -281,13 +283,13 @@ def print_sweep(console: Console, report: Mapping[str, Any]) -> None:
     console.print(table)
 
 
-def _interval(stat: Mapping[str, Any] | None) -> str:
+def _interval(stat: Interval | None) -> str:
     from onedemo.study.markdown import percent
 
     return "n/a" if stat is None else f"{percent(stat['mean'])} [{percent(stat['low'])}, {percent(stat['high'])}]"
 
 
-def print_report(console: Console, report: dict[str, Any]) -> None:
+def print_report(console: Console, report: Report) -> None:
     """The Table 4 analogue and the ablations in the terminal."""
     from onedemo.study.markdown import percent
     from onedemo.study.report_data import ablation_names

@@ -18,20 +18,20 @@ from __future__ import annotations
 import codecs
 import hashlib
 import os
-from collections.abc import Container, Iterator, Sequence
+from collections.abc import Container, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, BinaryIO, Literal, NoReturn
+from typing import BinaryIO, Literal, NoReturn
 
 from onedemo.errors import InputError, LogError
 from onedemo.geometry import Pose
-from onedemo.jsonfile import LOG_MAX_BYTES, check_input_file, is_number, parse_json_line
+from onedemo.jsonfile import LOG_MAX_BYTES, JsonObject, check_input_file, is_number, parse_json_line
 from onedemo.scene.codec import brief, parse_frame, parse_header
 from onedemo.scene.model import Header, Observation
 
 DEMO_FORMAT = "onedemo-demo"
-EVENTS = ("start", "waypoint", "stop")
 EventKind = Literal["start", "waypoint", "stop"]
+EVENTS: tuple[EventKind, ...] = ("start", "waypoint", "stop")
 CHUNK_BYTES = 2**20
 """How much of a log is read at a time."""
 _BOM = "\ufeff"
@@ -214,7 +214,7 @@ class LogReader:
 
 
 def parse_record(
-    value: dict[str, Any],
+    value: Mapping[str, object],
     path: Path,
     line: int,
     header: Header,
@@ -232,9 +232,10 @@ def parse_record(
     if not isinstance(t, int | float) or not is_number(t):
         raise LogError(*where, f"field 't': expected a finite number of seconds, found {brief(t)}")
     if "event" in value:
-        kind = value["event"]
-        if kind not in EVENTS:
-            raise LogError(*where, f"field 'event': expected one of start, waypoint, stop, found {brief(kind)}")
+        kind = next((k for k in EVENTS if k == value["event"]), None)
+        if kind is None:
+            found = brief(value["event"])
+            raise LogError(*where, f"field 'event': expected one of start, waypoint, stop, found {found}")
         return Event(float(t), kind)
     return parse_frame(value, path, line, header, closed, float(t), known, poses)
 
@@ -315,6 +316,6 @@ class EventCheck:
         self._fault = self._error(self._source, line, message)
 
 
-def event_json(event: Event) -> dict[str, Any]:
+def event_json(event: Event) -> JsonObject:
     """An event as a JSON object."""
     return {"event": event.kind, "t": event.t_s}

@@ -27,7 +27,7 @@ import tempfile
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TypedDict
 
 from onedemo.errors import LibraryError
 from onedemo.jsonfile import dumps, read_json, write_atomic
@@ -39,6 +39,16 @@ STAGING_PREFIX = ".staging-"
 _LIBRARY_FILE = re.compile(
     rf"{re.escape(DOMAIN_FILE)}|{re.escape(PREDICATES_FILE)}|{SKILLS_DIR}/[^./][^/]*\.(json|drl)"
 )
+
+
+class Journal(TypedDict):
+    """The commit journal ``LIB/.commit.json``: the staging folder, each file to install by its hash, what to delete."""
+
+    format: str
+    version: int
+    staging: str
+    write: dict[str, str]
+    delete: list[str]
 
 
 def commit(path: Path, files: Mapping[str, bytes]) -> None:
@@ -63,7 +73,7 @@ def commit(path: Path, files: Mapping[str, bytes]) -> None:
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
-    journal = {
+    journal: Journal = {
         "format": "onedemo-commit",
         "version": 1,
         "staging": staging.name,
@@ -102,7 +112,7 @@ def _needs_recovery(path: Path) -> bool:
     )
 
 
-def _roll_forward(path: Path, journal: Mapping[str, Any]) -> None:
+def _roll_forward(path: Path, journal: Journal) -> None:
     """Installs every staged file (each step can be redone), deletes the stale ones, then drops the journal."""
     staging = path / journal["staging"]
     for relative, digest in sorted(journal["write"].items(), key=lambda item: (item[0] == DOMAIN_FILE, item[0])):
@@ -124,7 +134,7 @@ def _roll_forward(path: Path, journal: Mapping[str, Any]) -> None:
     shutil.rmtree(staging, ignore_errors=True)
 
 
-def _read_journal(file: Path) -> dict[str, Any]:
+def _read_journal(file: Path) -> Journal:
     """The journal, checked so that a tampered one can touch nothing but the library's own files."""
     try:
         journal = read_json(file, LibraryError)
@@ -141,7 +151,13 @@ def _read_journal(file: Path) -> dict[str, Any]:
         raise LibraryError(str(file), 0, f"expected a commit journal, found no field {err}") from err
     if not valid:
         raise LibraryError(str(file), 0, "expected a commit journal naming library files, found other paths")
-    return dict(journal)
+    return {
+        "format": "onedemo-commit",
+        "version": 1,
+        "staging": staging,
+        "write": {str(k): str(v) for k, v in write.items()},
+        "delete": [str(k) for k in delete],
+    }
 
 
 def _content(file: Path) -> bytes | None:

@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import re
 from collections.abc import Mapping
-from typing import Any
 
+from onedemo.jsonfile import JsonObject
 from onedemo.planning.pddl import format_action
 from onedemo.scene.predicates import HOLDING
 from onedemo.skill.edits import struck
@@ -61,7 +61,7 @@ def frame_sentence(skill: Skill, words: Mapping[str, str]) -> str:
     return f"The motion is replayed relative to {node}: {plain(frame.reason, names)}."
 
 
-def skill_card(skill: Skill, words: Mapping[str, str]) -> dict[str, Any]:
+def skill_card(skill: Skill, words: Mapping[str, str]) -> JsonObject:
     """The card of a skill: the API's fields and the words, support and strikes the page shows.
 
     Args:

@@ -14,10 +14,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
 
 from onedemo.app.learn import save_skills
 from onedemo.codegen.cell import CellConfig
+from onedemo.jsonfile import JsonObject
 from onedemo.library import DOMAIN_FILE, Library, load_library, locked
 from onedemo.names import user_skill_name
 from onedemo.pendant.cards import skill_card
@@ -43,11 +43,11 @@ class LibraryEditor:
         self.words = words
         self.cell = cell
 
-    def cards(self, skills: list[Skill]) -> list[dict[str, Any]]:
+    def cards(self, skills: list[Skill]) -> list[JsonObject]:
         """The cards of some skills, with their strikes."""
         return [skill_card(s, self.words) for s in skills]
 
-    def library_doc(self, lib: Library | None = None) -> dict[str, Any]:
+    def library_doc(self, lib: Library | None = None) -> JsonObject:
         """``GET /api/library``: every skill as a card, the domain's text, the demonstration logs.
 
         Args:
@@ -62,7 +62,7 @@ class LibraryEditor:
             "logs": sorted(f"{LOGS_DIR}/{p.name}" for p in (self.library / LOGS_DIR).glob("*.jsonl")),
         }
 
-    def rename(self, name: str, new: str) -> dict[str, Any]:
+    def rename(self, name: str, new: str) -> JsonObject:
         """Renames a skill (its record, its DRL function, the domain's action); the library as saved."""
         try:
             wanted = user_skill_name(new)
@@ -77,7 +77,7 @@ class LibraryEditor:
 
         return self._edit(change)
 
-    def delete(self, name: str) -> dict[str, Any]:
+    def delete(self, name: str) -> JsonObject:
         """Deletes a skill; the library as saved."""
 
         def change(lib: Library) -> list[Skill]:
@@ -86,7 +86,7 @@ class LibraryEditor:
 
         return self._edit(change)
 
-    def strike(self, name: str, precondition: str) -> dict[str, Any]:
+    def strike(self, name: str, precondition: str) -> JsonObject:
         """Strikes a precondition out of a skill, recorded as a user edit with provenance; the library as saved."""
         wanted = " ".join(precondition.split())
 
@@ -100,7 +100,7 @@ class LibraryEditor:
 
         return self._edit(change)
 
-    def _edit(self, change: Change) -> dict[str, Any]:
+    def _edit(self, change: Change) -> JsonObject:
         with locked(self.library):
             current = load_library(self.library, must_exist=False)
             skills = change(current)

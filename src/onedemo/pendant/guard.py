@@ -25,7 +25,7 @@ import json
 import secrets
 from collections.abc import Iterable
 from http.cookies import SimpleCookie
-from typing import Any
+from typing import NoReturn
 from urllib.parse import parse_qs
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
@@ -71,8 +71,8 @@ def host_name(value: str) -> str:
     return value.rsplit(":", 1)[0] if value.count(":") == 1 else value
 
 
-def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-    seen: dict[str, Any] = {}
+def _no_duplicates(pairs: list[tuple[str, object]]) -> dict[str, object]:
+    seen: dict[str, object] = {}
     for key, value in pairs:
         if key in seen:
             raise RefusedError(422, f"request body: expected each key once in an object, found {key!r} twice")
@@ -80,7 +80,7 @@ def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     return seen
 
 
-def _no_constant(name: str) -> Any:
+def _no_constant(name: str) -> NoReturn:
     raise RefusedError(422, f"request body: expected a JSON number, found {name}")
 
 

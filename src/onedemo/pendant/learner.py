@@ -18,6 +18,7 @@ from onedemo.codegen.cell import CellConfig
 from onedemo.demo.log import write_log
 from onedemo.demo.log_codec import Record
 from onedemo.errors import InputError, error_line
+from onedemo.jsonfile import JsonObject
 from onedemo.library import load_library
 from onedemo.pendant.editing import LibraryEditor
 from onedemo.pendant.recording import LOGS_DIR
@@ -60,7 +61,7 @@ class Learner:
         self.predicates: PredicateSet = lib.predicates
         self.skills = len(lib.skills)
 
-    def learn(self, log: Path, header: Header, records: list[Record]) -> dict[str, Any]:
+    def learn(self, log: Path, header: Header, records: list[Record]) -> JsonObject:
         """Learns a stopped segment; the cards of what it taught, with each one's outcome, and the log."""
         result = learn_demonstration(log, header, records, self.library, self.editor.cell)
         self.predicates = result.library.predicates
@@ -69,7 +70,7 @@ class Learner:
         cards = [{**card, "outcome": item.outcome} for card, item in zip(cards, result.learned, strict=True)]
         return {"skills": cards, "log": str(log), "download": f"{LOGS_DIR}/{log.name}"}
 
-    def edited(self, doc: dict[str, Any]) -> dict[str, Any]:
+    def edited(self, doc: dict[str, Any]) -> JsonObject:
         """Notes the library after an edit (its skill count); the document as it was."""
         self.skills = len(doc["skills"])
         return doc

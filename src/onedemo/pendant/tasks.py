@@ -18,11 +18,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from onedemo.app.plan import CellFile, plan_library_into_folder, step_words
 from onedemo.app.simulate import execute_folder
 from onedemo.errors import InputError, error_line
+from onedemo.jsonfile import JsonObject
 from onedemo.library import load_library
 from onedemo.pendant.refused import PendantError, page_words
 from onedemo.planning.options import PlanOptions
@@ -76,7 +76,7 @@ def plan_goal(
     return PlannedTask(planned.report, init, goal, goal_facts, folder)
 
 
-def plan_doc(plan: PlannedTask) -> dict[str, Any]:
+def plan_doc(plan: PlannedTask) -> JsonObject:
     """``POST /api/plan``'s answer: status, steps, reason, and the plan in words or the diagnosis."""
     report = plan.report
     by_name = {s.name: s for s in report.assembly.skills}
@@ -93,7 +93,7 @@ def plan_doc(plan: PlannedTask) -> dict[str, Any]:
     }
 
 
-def run_plan(plan: PlannedTask, cell: Cell, library: Path, predicates: PredicateSet, replanned: bool) -> dict[str, Any]:
+def run_plan(plan: PlannedTask, cell: Cell, library: Path, predicates: PredicateSet, replanned: bool) -> JsonObject:
     """Executes the plan folder's program on ``cell`` with every check and judges the goal; ``/api/run``'s answer.
 
     The run is ``onedemo simulate``'s own (:func:`onedemo.app.simulate.execute_folder`), on the live cell.
@@ -118,7 +118,7 @@ def run_plan(plan: PlannedTask, cell: Cell, library: Path, predicates: Predicate
     }
 
 
-def _step_doc(step: StepReport, planned: Sequence[Step]) -> dict[str, Any]:
+def _step_doc(step: StepReport, planned: Sequence[Step]) -> JsonObject:
     """One executed step as the page shows it: the plan's step, how it ended, the facts that failed."""
     known = 0 < step.index <= len(planned)
     return {

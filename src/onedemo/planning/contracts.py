@@ -17,9 +17,9 @@ A bad field raises an :class:`~onedemo.errors.InputError` of the caller's class 
 from __future__ import annotations
 
 import re
-from typing import Any
 
 from onedemo.errors import InputError
+from onedemo.jsonfile import JsonObject
 from onedemo.planning.pddl import Action
 from onedemo.skill.model import Literal
 
@@ -27,7 +27,7 @@ _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
 _ATOM = re.compile(r"^\(([A-Za-z][A-Za-z0-9_-]*)((?:\s+\?[A-Za-z][A-Za-z0-9_-]*)*)\)$")
 
 
-def contract_json(action: Action) -> dict[str, Any]:
+def contract_json(action: Action) -> JsonObject:
     """The contract of an action schema as JSON."""
     return {
         "parameters": [[var, pddl_type] for var, pddl_type in action.parameters],

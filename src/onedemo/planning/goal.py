@@ -4,7 +4,7 @@ The text is a sequence of literals, optionally wrapped in one ``(and …)``; a l
 ``(not (label arg…))``. An argument is a bare token or a double-quoted string (``"my cube"``, with ``\"``
 for a quote) and names an object either by its PDDL name or by its original name. Every literal is checked:
 the predicate must be one of the domain's, the arity must match, every object must exist and be of a type
-the predicate accepts. Any failure is a :class:`onedemo.errors.GoalError` saying what was expected and what
+the predicate accepts. Every failure is a :class:`onedemo.errors.GoalError` saying what was expected and what
 was found.
 """
 

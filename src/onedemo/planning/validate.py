@@ -15,7 +15,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 from onedemo.planning.grounding import apply, ground_step, holds
 from onedemo.planning.pddl import Domain
@@ -43,14 +42,14 @@ def validate_plan(domain_pddl: str, problem_pddl: str, steps: Sequence[Step]) ->
     Returns:
         The report.
     """
-    from unified_planning.engines import ValidationResultStatus
+    from unified_planning.engines import ValidationResult, ValidationResultStatus
     from unified_planning.exceptions import UPException
     from unified_planning.plans import ActionInstance, SequentialPlan
     from unified_planning.shortcuts import PlanValidator, get_environment
 
     get_environment().credits_stream = None
     try:
-        problem: Any = read_up_problem(domain_pddl, problem_pddl)
+        problem = read_up_problem(domain_pddl, problem_pddl)
     except (UPException, SyntaxError, ValueError) as err:
         return ValidationReport(False, f"unified-planning could not read the task: {err}")
     instances = []
@@ -70,7 +69,7 @@ def validate_plan(domain_pddl: str, problem_pddl: str, steps: Sequence[Step]) ->
         except UPException as err:
             return ValidationReport(False, f"step {i} {step.pddl()}: {err}")
     with PlanValidator(name="sequential_plan_validator") as validator:
-        result: Any = validator.validate(problem, SequentialPlan(instances))
+        result: ValidationResult = validator.validate(problem, SequentialPlan(instances))
     if result.status == ValidationResultStatus.VALID:
         return ValidationReport(True)
     if result.inapplicable_action is not None:

@@ -22,9 +22,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Protocol
 
 from onedemo.geometry import Pose
+from onedemo.jsonfile import JsonObject
 from onedemo.scene.model import Header, Observation
 
 Watch = Callable[[], None]
@@ -54,7 +55,7 @@ class Stop:
     force_n: float
     words: str
 
-    def to_json(self, step: int | None, line: int | None) -> dict[str, Any]:
+    def to_json(self, step: int | None, line: int | None) -> JsonObject:
         """``final.json``'s ``stop``: the step and program line it happened at, the kind, bodies and force."""
         return {
             "step": step,

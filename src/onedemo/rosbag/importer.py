@@ -22,9 +22,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.interfaces import Connection
 from rosbags.rosbag2 import ReaderError
 from rosbags.typesys import Stores, get_typestore
 
@@ -97,7 +98,7 @@ def import_bag(bag: Path, topics: TopicMap, script: EventScript | None = None) -
     )
 
 
-def _check_topics(reader: AnyReader, bag: Path, topics: TopicMap, script: EventScript | None) -> list[Any]:
+def _check_topics(reader: AnyReader, bag: Path, topics: TopicMap, script: EventScript | None) -> list[Connection]:
     present = {c.topic: c.msgtype for c in reader.connections}
     wanted: list[tuple[str, str, int]] = []
     for source in topics.sources:
@@ -144,7 +145,7 @@ def _apply(replay: _Replay, topics: TopicMap, topic: str, t_s: float, msg: Any, 
             raise BagError(
                 str(bag), 0, f"expected start, waypoint or stop on {topic} at t = {t_s:.3f} s, found {kind!r}"
             )
-        replay.events.append(Event(t_s, kind))  # type: ignore[arg-type]
+        replay.events.append(Event(t_s, kind))
     elif topic in topics.tf_topics:
         for transform in msg.transforms:
             pose = _pose(transform.transform.translation, transform.transform.rotation)
@@ -172,7 +173,21 @@ def _apply_pose(replay: _Replay, topics: TopicMap, topic: str, t_s: float, msg: 
             replay.updates.append((t_s, source.obj, parent2world @ pose @ source.object2frame))
 
 
-def _pose(position: Any, rotation: Any) -> Pose | None:
+class _Vector(Protocol):
+    """A ROS ``geometry_msgs`` vector or point."""
+
+    x: float
+    y: float
+    z: float
+
+
+class _Quaternion(_Vector, Protocol):
+    """A ROS ``geometry_msgs/Quaternion``."""
+
+    w: float
+
+
+def _pose(position: _Vector, rotation: _Quaternion) -> Pose | None:
     values = [float(position.x), float(position.y), float(position.z)]
     values += [float(rotation.x), float(rotation.y), float(rotation.z), float(rotation.w)]
     checked = check_pose(values)

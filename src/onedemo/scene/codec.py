@@ -21,14 +21,13 @@ from __future__ import annotations
 import json
 import marshal
 import math
-from collections.abc import Container, Sequence
+from collections.abc import Container, Mapping, Sequence
 from pathlib import Path
-from typing import Any
 
 from onedemo.errors import LogError
 from onedemo.frozen import FrozenMap
 from onedemo.geometry import MAX_COORDINATE_M, QUATERNION_TOLERANCE, Pose, check_pose
-from onedemo.jsonfile import is_number
+from onedemo.jsonfile import JsonObject, is_number
 from onedemo.scene.model import GRIPPER, Header, Node, Observation
 
 SCENE_FORMAT = "onedemo-scene"
@@ -36,7 +35,7 @@ POSES_REMEMBERED = 4096
 """How many distinct poses a reader remembers (a still object is validated once, not in every frame)."""
 
 
-def parse_header(value: dict[str, Any], path: Path, line: int, formats: Sequence[str]) -> Header:
+def parse_header(value: Mapping[str, object], path: Path, line: int, formats: Sequence[str]) -> Header:
     """Validates a header object (of a log or a scene file)."""
     where = (str(path), line)
     if value.get("format") not in formats:
@@ -95,7 +94,7 @@ def _parse_object(item: object, i: int, where: tuple[str, int]) -> tuple[Node, P
 
 
 def parse_frame(
-    value: dict[str, Any],
+    value: Mapping[str, object],
     path: Path,
     line: int,
     header: Header,
@@ -138,17 +137,17 @@ def parse_frame(
     return Observation(t_s, FrozenMap(checked), gripper_closed)
 
 
-def header_json(header: Header, fmt: str) -> dict[str, Any]:
+def header_json(header: Header, fmt: str) -> JsonObject:
     """The header as a JSON object."""
-    objects: list[dict[str, Any]] = []
+    objects: list[JsonObject] = []
     for node in header.nodes:
-        item: dict[str, Any] = {"name": node.name, "class": node.cls}
+        item: JsonObject = {"name": node.name, "class": node.cls}
         if node.cls != GRIPPER:
             item["size"] = list(node.size_m)
         if node.name in header.fixed_poses:
             item["pose"] = header.fixed_poses[node.name].to_list()
         objects.append(item)
-    out: dict[str, Any] = {"format": fmt, "version": 1, "table_z": header.table_z, "objects": objects}
+    out: JsonObject = {"format": fmt, "version": 1, "table_z": header.table_z, "objects": objects}
     if header.robot:
         out["robot"] = dict(header.robot)
     if header.meta:
@@ -156,7 +155,7 @@ def header_json(header: Header, fmt: str) -> dict[str, Any]:
     return out
 
 
-def frame_json(frame: Observation) -> dict[str, Any]:
+def frame_json(frame: Observation) -> JsonObject:
     """A frame as a JSON object."""
     poses = {name: frame.poses[name].to_list() for name in sorted(frame.poses)}
     return {"t": frame.t_s, "poses": poses, "gripper_closed": frame.gripper_closed}

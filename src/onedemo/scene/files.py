@@ -11,10 +11,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from onedemo.errors import LogError
 from onedemo.jsonfile import (
+    JsonObject,
     dumps,
     is_number,
     write_atomic,
@@ -50,7 +50,7 @@ def scene_from_value(value: object, path: Path) -> Scene:
     return Scene(str(path), header, parse_frame(value, path, 1, header, False, float(t)))
 
 
-def scene_json(scene: Scene) -> dict[str, Any]:
+def scene_json(scene: Scene) -> JsonObject:
     """The JSON value of a scene file: its header fields and its one frame."""
     value = header_json(scene.header, SCENE_FORMAT)
     value.update(frame_json(scene.observation))

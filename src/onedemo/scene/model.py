@@ -10,10 +10,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Never
 
 from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
+from onedemo.jsonfile import JsonValue
 
 GRIPPER = "gripper"
 SPOT = "spot"
@@ -21,7 +22,7 @@ OBJECT = "object"
 KINDS = (GRIPPER, OBJECT, SPOT)
 
 
-def _empty() -> Mapping[str, Any]:
+def _empty() -> Mapping[str, Never]:
     return FrozenMap({})
 
 
@@ -64,8 +65,8 @@ class Header:
     table_z: float
     nodes: tuple[Node, ...]
     fixed_poses: Mapping[str, Pose] = field(default_factory=_empty)
-    robot: Mapping[str, Any] = field(default_factory=_empty)
-    meta: Mapping[str, Any] = field(default_factory=_empty)
+    robot: Mapping[str, JsonValue] = field(default_factory=_empty)
+    meta: Mapping[str, JsonValue] = field(default_factory=_empty)
 
     def node(self, name: str) -> Node:
         """The node called ``name``; raises ``KeyError`` when there is none."""

@@ -12,10 +12,7 @@ the same bytes.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any
-
-from onedemo.study.report_data import ablation_names
+from onedemo.study.report_data import FaultReport, Report, ablation_names
 
 PAPER_PLANNING_SUCCESS = 0.935
 """The paper's overall planning success (section 4, Table 4)."""
@@ -26,7 +23,7 @@ def percent(rate: float | None, digits: int = 1) -> str:
     return "n/a" if rate is None else f"{rate:.{digits}%}"
 
 
-def format_markdown(report: Mapping[str, Any]) -> str:
+def format_markdown(report: Report) -> str:
     """``report.md``."""
     lines = [
         *_headline(report),
@@ -47,7 +44,7 @@ def format_markdown(report: Mapping[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def _headline(report: Mapping[str, Any]) -> list[str]:
+def _headline(report: Report) -> list[str]:
     o = report["overall"]
     return [
         "# onedemo study: the paper's validation campaign (section 4, Table 4)",
@@ -66,7 +63,7 @@ def _headline(report: Mapping[str, Any]) -> list[str]:
     ]
 
 
-def _table4(report: Mapping[str, Any]) -> list[str]:
+def _table4(report: Report) -> list[str]:
     lines = [
         "",
         "## Table 4 analogue",
@@ -86,7 +83,7 @@ def _table4(report: Mapping[str, Any]) -> list[str]:
     return lines
 
 
-def _ceilings(report: Mapping[str, Any]) -> list[str]:
+def _ceilings(report: Report) -> list[str]:
     o = report["overall"]
     n = len(report["domains"])
     lines = [
@@ -113,7 +110,7 @@ def _ceilings(report: Mapping[str, Any]) -> list[str]:
     return lines
 
 
-def _missing(report: Mapping[str, Any]) -> list[str]:
+def _missing(report: Report) -> list[str]:
     lines = ["", "Missing skills (diagnosis of the problems without a plan):", ""]
     lines += [f"- #{d['volunteer']}: {m}" for d in report["domains"] for m in d["missing"]]
     if not any(d["missing"] for d in report["domains"]):
@@ -121,7 +118,7 @@ def _missing(report: Mapping[str, Any]) -> list[str]:
     return lines
 
 
-def _ablations(report: Mapping[str, Any]) -> list[str]:
+def _ablations(report: Report) -> list[str]:
     lines = [
         "",
         "## Ablations (the paper's Table 2, measured on the same problems)",
@@ -145,7 +142,7 @@ def _ablations(report: Mapping[str, Any]) -> list[str]:
     return lines
 
 
-def _non_atomic(report: Mapping[str, Any]) -> list[str]:
+def _non_atomic(report: Report) -> list[str]:
     lines = ["", "## Non-atomic demonstrations", ""]
     for name, n in report["non_atomic"].items():
         rate = "n/a" if n["execution_success"] is None else f"{n['execution_success']:.1%}"
@@ -162,11 +159,11 @@ def _non_atomic(report: Mapping[str, Any]) -> list[str]:
     ]
 
 
-def _arrangements(report: Mapping[str, Any]) -> list[str]:
+def _arrangements(report: Report) -> list[str]:
     return ["", "## Arrangements", "", *(f"- {a['index']}: {a['arrangement']}" for a in report["arrangements"])]
 
 
-def _failures(report: Mapping[str, Any]) -> list[str]:
+def _failures(report: Report) -> list[str]:
     lines = ["", f"## Every failure of the {report['overall']['method']} method ({len(report['failures'])})", ""]
     if not report["failures"]:
         return [*lines, "none"]
@@ -180,7 +177,7 @@ def _failures(report: Mapping[str, Any]) -> list[str]:
     return lines
 
 
-def _faults(faults: Mapping[str, Any]) -> list[str]:
+def _faults(faults: FaultReport) -> list[str]:
     lines = [
         "",
         f"## Recovering from faults ({faults['method']} method, {faults['programs']} valid programs, one seeded "

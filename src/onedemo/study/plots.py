@@ -11,14 +11,17 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from onedemo.study.report_data import MEASURES, ablation_names, variant_order
+from onedemo.study.report_data import MEASURES, Measure, Rates, Report, ablation_names, variant_order
 
-LABELS = {
+if TYPE_CHECKING:
+    from onedemo.study.sweep import Interval, SweepReport
+
+LABELS: dict[str, str] = {
     "planning_success": "planned",
     "plan_valid": "valid",
     "execution_success": "executed (open loop)",
@@ -28,18 +31,18 @@ BAR_WIDTH = 0.2
 DPI = 110
 
 
-def plot(report: Mapping[str, Any], folder: Path) -> list[Path]:
+def plot(report: Report, folder: Path) -> list[Path]:
     """Writes ``volunteers.png`` and ``ablations.png`` into ``folder``; returns their paths."""
     domains = report["domains"]
     names = ablation_names(report)
     volunteers = _bar_chart(
-        domains,
+        [_heights(d) for d in domains],
         [f"#{d['volunteer']}\n{d['style']}" for d in domains],
         f"Success per volunteer ({report['overall']['method']} method)",
         (9, 4),
     )
     ablations = _bar_chart(
-        [report["ablations"][n] for n in names],
+        [_heights(report["ablations"][n]) for n in names],
         [n.replace("_", "\n") for n in names],
         "Ablations on the same problems",
         (10, 4),
@@ -50,10 +53,10 @@ def plot(report: Mapping[str, Any], folder: Path) -> list[Path]:
     return written
 
 
-def plot_sweep(report: Mapping[str, Any], folder: Path) -> Path:
+def plot_sweep(report: SweepReport, folder: Path) -> Path:
     """Writes ``seeds.png`` (every variant's means across the seeds, 95 % intervals as error bars)."""
     names = variant_order(report["variants"])
-    rows = [{m: _mean(report["variants"][n][m]) for m in MEASURES} for n in names]
+    rows = [[_mean(report["variants"][n][m]) for m in MEASURES] for n in names]
     errors = [{m: _errors(report["variants"][n][m]) for m in MEASURES} for n in names]
     seeds = report["seeds"]
     figure = _bar_chart(
@@ -68,11 +71,16 @@ def plot_sweep(report: Mapping[str, Any], folder: Path) -> Path:
     return path
 
 
-def _mean(stat: Mapping[str, Any] | None) -> float | None:
-    return None if stat is None else float(stat["mean"])
+def _heights(rates: Rates) -> list[float]:
+    """The four measures of a domain or a variant, a measure not taken as zero."""
+    return [rates[m] or 0.0 for m in MEASURES]
 
 
-def _errors(stat: Mapping[str, Any] | None) -> tuple[float, float]:
+def _mean(stat: Interval | None) -> float:
+    return 0.0 if stat is None else float(stat["mean"])
+
+
+def _errors(stat: Interval | None) -> tuple[float, float]:
     """How far the interval reaches below and above the mean."""
     if stat is None:
         return (0.0, 0.0)
@@ -80,19 +88,19 @@ def _errors(stat: Mapping[str, Any] | None) -> tuple[float, float]:
 
 
 def _bar_chart(
-    rows: Sequence[Mapping[str, Any]],
+    rows: Sequence[Sequence[float]],
     ticks: Sequence[str],
     title: str,
     size_in: tuple[float, float],
-    errors: Sequence[Mapping[str, tuple[float, float]]] | None = None,
+    errors: Sequence[Mapping[Measure, tuple[float, float]]] | None = None,
 ) -> Figure:
-    """A figure with the four measures of every row side by side (with error bars), on its own Agg canvas."""
+    """A figure with each row's four measures (in :data:`MEASURES`' order, with error bars) on an Agg canvas."""
     figure = Figure(figsize=size_in)
     FigureCanvasAgg(figure)
     ax = figure.add_subplot()
     for k, measure in enumerate(MEASURES):
         xs = [i + (k - 1.5) * BAR_WIDTH for i in range(len(rows))]
-        heights = [100 * (row[measure] or 0.0) for row in rows]
+        heights = [100 * row[k] for row in rows]
         if errors is None:
             ax.bar(xs, heights, BAR_WIDTH, label=LABELS[measure])
             continue

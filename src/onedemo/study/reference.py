@@ -16,12 +16,16 @@ import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from onedemo.names import pddl_name
 from onedemo.skill.model import Skill
 from onedemo.skill.pattern import Support, effect_pattern
 from onedemo.study.arrangement import Arrangement
+
+if TYPE_CHECKING:
+    from unified_planning.model import Problem as UpProblem
+    from unified_planning.plans import SequentialPlan
 
 REFERENCE_DOMAIN = """(define (domain tabletop-reference)
   (:requirements :strips :typing)
@@ -113,7 +117,7 @@ class ReferenceCheck:
 
 
 @functools.lru_cache(maxsize=256)
-def parsed_reference_problem(init: Arrangement, goal: Arrangement) -> Any:
+def parsed_reference_problem(init: Arrangement, goal: Arrangement) -> UpProblem:
     """The reference problem between two arrangements, read by unified-planning (once per pair and process)."""
     import unified_planning.shortcuts as up
     from unified_planning.io import PDDLReader
@@ -123,7 +127,8 @@ def parsed_reference_problem(init: Arrangement, goal: Arrangement) -> Any:
         domain, problem = Path(tmp) / "domain.pddl", Path(tmp) / "problem.pddl"
         domain.write_text(REFERENCE_DOMAIN)
         problem.write_text(reference_problem(init, goal))
-        return PDDLReader().parse_problem(str(domain), str(problem))
+        parsed: UpProblem = PDDLReader().parse_problem(str(domain), str(problem))
+        return parsed
 
 
 def check_plan(steps: Sequence[tuple[Skill, Sequence[str]]], init: Arrangement, goal: Arrangement) -> ReferenceCheck:
@@ -153,7 +158,7 @@ def check_plan(steps: Sequence[tuple[Skill, Sequence[str]]], init: Arrangement, 
     return ReferenceCheck(valid, reason, text)
 
 
-def _why(problem: Any, plan: Any, owners: Sequence[tuple[int, str]]) -> str:
+def _why(problem: UpProblem, plan: SequentialPlan, owners: Sequence[tuple[int, str]]) -> str:
     """Why the reference model rejects a plan, by unified-planning's sequential simulator, step by step.
 
     Names the learned step whose reference action cannot be applied and the conditions that fail, or the

@@ -8,16 +8,15 @@ plots from it (:mod:`onedemo.study.plots`). The JSON and the markdown are byte-s
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 from onedemo.jsonfile import dumps, write_atomic
 from onedemo.study.markdown import format_markdown
 from onedemo.study.plots import plot
-from onedemo.study.report_data import build_report
+from onedemo.study.report_data import Report, build_report
 from onedemo.study.results import CampaignResult
 
 
-def write_report(result: CampaignResult, folder: Path) -> dict[str, Any]:
+def write_report(result: CampaignResult, folder: Path) -> Report:
     """Writes ``report.json``, ``report.md`` and the plots into ``folder``; returns the report."""
     report = build_report(result)
     folder.mkdir(parents=True, exist_ok=True)

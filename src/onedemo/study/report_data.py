@@ -22,19 +22,156 @@ from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
-from typing import Any
+from typing import Literal, NotRequired, TypedDict
 
 from onedemo.skill.model import Skill
 from onedemo.study.arrangement import Arrangement
 from onedemo.study.ceiling import REFERENCE_VERBS, best_case, ceiling, reachable
 from onedemo.study.reference import KINDS, classify
-from onedemo.study.results import VARIANTS, CampaignResult, Demonstration, FaultOutcome, Outcome
+from onedemo.study.results import VARIANTS, CampaignResult, Demonstration, FaultOutcome, Outcome, OutcomeJson
 
-MEASURES = ("planning_success", "plan_valid", "execution_success", "execution_success_closed_loop")
+Measure = Literal["planning_success", "plan_valid", "execution_success", "execution_success_closed_loop"]
+MEASURES: tuple[Measure, ...] = ("planning_success", "plan_valid", "execution_success", "execution_success_closed_loop")
 HEADLINE = "default"
 
 
-def rates(outcomes: Sequence[Outcome]) -> dict[str, Any]:
+class Rates(TypedDict):
+    """The four rates of a set of problems, as fractions of all of them (closed loop ``None``: not measured)."""
+
+    planning_success: float
+    plan_valid: float
+    execution_success: float
+    execution_success_closed_loop: float | None
+
+
+class Counted(Rates):
+    """The rates with the number of problems."""
+
+    problems: int
+
+
+class Overall(Counted):
+    """``overall``: the headline method's rates, its planner, the ceiling and the best case."""
+
+    method: str
+    planner: str
+    ceiling: float
+    best_case: float
+
+
+class DomainRow(Counted):
+    """One row of ``domains``: a volunteer's domain under the headline method (the Table 4 analogue)."""
+
+    volunteer: int
+    style: str
+    skills: int
+    kinds: dict[str, int]
+    demonstration_time_s: float
+    demonstration_time: str
+    missing: list[str]
+    reference_actions: list[str]
+    ceiling: float
+    best_case: float
+
+
+class Ablation(Counted):
+    """One variant of ``ablations``: what it is and its rates."""
+
+    words: str
+
+
+class Hysteresis(TypedDict):
+    """``hysteresis``: the spurious flips with and without it, and their window."""
+
+    spurious_flips: dict[str, int]
+    window_s: float
+
+
+class NonAtomic(TypedDict):
+    """One method of ``non_atomic``: its plans that use a non-atomic skill, and how they executed."""
+
+    plans: int
+    plans_with_non_atomic_steps: int
+    executed: int
+    execution_success: float | None
+    executed_closed_loop: int
+
+
+class ArrangementRow(TypedDict):
+    """One of ``arrangements``."""
+
+    index: int
+    arrangement: str
+
+
+class Failure(OutcomeJson):
+    """One of ``failures``: a problem the headline method did not execute, its stage and the reference's verdict."""
+
+    stage: str
+    reference: str
+
+
+class FaultKind(TypedDict):
+    """One kind of ``faults.kinds``: what its faulted runs did."""
+
+    runs: int
+    injected: int
+    reached: int
+    goal_rate: float | None
+    false_successes: int
+    no_plan: int
+    other_failures: int
+    extra_steps_mean: float | None
+    extra_steps_max: int | None
+    replanned_steps_mean: float | None
+    over_optimal_mean: float | None
+    over_optimal_max: int | None
+    over_optimal_runs: int
+    recoveries_mean: float | None
+    recovery_sim_s_mean: float | None
+    recovery_sim_s_max: float | None
+    detected: dict[str, int]
+
+
+class FaultFailure(TypedDict):
+    """One of ``faults.failures``: a faulted run that fired and did not reach the goal."""
+
+    kind: str
+    seed: int
+    planned_steps: int
+    step: int | None
+    detected: str | None
+    reason: str
+
+
+class FaultReport(TypedDict):
+    """``faults`` (with ``--faults``): per kind, what the faulted runs of the default method's valid plans did."""
+
+    method: str
+    programs: int
+    kinds: dict[str, FaultKind]
+    failures: list[FaultFailure]
+
+
+class Report(TypedDict):
+    """``report.json``."""
+
+    format: str
+    version: int
+    overall: Overall
+    domains: list[DomainRow]
+    ablations: dict[str, Ablation]
+    hysteresis: Hysteresis
+    non_atomic: dict[str, NonAtomic]
+    arrangements: list[ArrangementRow]
+    failures: list[Failure]
+    work: dict[str, int]
+    faults: NotRequired[FaultReport]
+    sizes: NotRequired[list[dict[str, object]]]
+    """The size variant's rows (``--sizes``, added by the command line)."""
+
+
+def rates(outcomes: Sequence[Outcome]) -> Counted:
     """Counts and rates of a set of outcomes."""
     n = len(outcomes)
     return {
@@ -53,7 +190,7 @@ def _closed_loop_rate(outcomes: Sequence[Outcome]) -> float | None:
     return sum(bool(o.executed_closed_loop) for o in outcomes) / len(outcomes) if outcomes else 0.0
 
 
-def ablation_names(report: Mapping[str, Any]) -> list[str]:
+def ablation_names(report: Report) -> list[str]:
     """The report's variants in the campaign's order (JSON sorts them by name)."""
     return variant_order(report["ablations"])
 
@@ -70,7 +207,7 @@ def mmss(seconds: float) -> str:
     return f"{total // 60}:{total % 60:02d}"
 
 
-def build_report(result: CampaignResult) -> dict[str, Any]:
+def build_report(result: CampaignResult) -> Report:
     """The report as JSON."""
     by_variant: dict[str, list[Outcome]] = {}
     for outcome in result.outcomes:
@@ -91,7 +228,7 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
         mine = [o for o in main if o.volunteer == index]
         skills = result.skills[(headline, index)]
         domains.append(_domain(demo, mine, skills, taught[index], tops[index], bests[index] / problems_per_domain))
-    failures = [
+    failures: list[Failure] = [
         {
             **o.to_json(),
             "stage": _stage(o),
@@ -100,7 +237,7 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
         for o in main
         if not o.executed
     ]
-    report: dict[str, Any] = {
+    report: Report = {
         "format": "onedemo-study",
         "version": 1,
         "overall": {
@@ -123,7 +260,7 @@ def build_report(result: CampaignResult) -> dict[str, Any]:
     return report
 
 
-def fault_report(outcomes: Sequence[FaultOutcome]) -> dict[str, Any]:
+def fault_report(outcomes: Sequence[FaultOutcome]) -> FaultReport:
     """``faults`` of ``report.json``: per kind, what the faulted runs of the default method's valid plans did."""
     kinds: dict[str, list[FaultOutcome]] = {}
     for outcome in outcomes:
@@ -147,7 +284,7 @@ def fault_report(outcomes: Sequence[FaultOutcome]) -> dict[str, Any]:
     }
 
 
-def _fault_kind(runs: Sequence[FaultOutcome]) -> dict[str, Any]:
+def _fault_kind(runs: Sequence[FaultOutcome]) -> FaultKind:
     injected = [r for r in runs if r.injected]
     reached = [r for r in injected if r.reached]
     extra = [r.executed_steps - r.planned_steps for r in reached]
@@ -197,9 +334,10 @@ def _best_cases(
 
 def _domain(
     demo: Demonstration, mine: Sequence[Outcome], skills: Sequence[Skill], verbs: list[str], top: float, best: float
-) -> dict[str, Any]:
+) -> DomainRow:
     """One row of the Table 4 analogue: a volunteer's domain under the headline method."""
     kinds = Counter(classify(s).kind for s in skills)
+    rated = rates(mine)
     return {
         "volunteer": demo.volunteer.index,
         "style": demo.volunteer.style,
@@ -207,7 +345,10 @@ def _domain(
         "kinds": {k: kinds.get(k, 0) for k in KINDS},
         "demonstration_time_s": round(demo.duration_s, 1),
         "demonstration_time": mmss(demo.duration_s),
-        **{k: v for k, v in rates(mine).items() if k != "problems"},
+        "planning_success": rated["planning_success"],
+        "plan_valid": rated["plan_valid"],
+        "execution_success": rated["execution_success"],
+        "execution_success_closed_loop": rated["execution_success_closed_loop"],
         "problems": len(mine),
         "missing": sorted({m for o in mine for m in o.missing}),
         "reference_actions": verbs,
@@ -237,8 +378,8 @@ def _stage(outcome: Outcome) -> str:
     return "execution"
 
 
-def _non_atomic(by_variant: dict[str, list[Outcome]]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
+def _non_atomic(by_variant: dict[str, list[Outcome]]) -> dict[str, NonAtomic]:
+    out: dict[str, NonAtomic] = {}
     for name in ("default", "paper", "split"):
         outcomes = [o for o in by_variant.get(name, []) if o.planned]
         with_moves = [o for o in outcomes if o.move_steps]

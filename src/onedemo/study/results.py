@@ -10,7 +10,7 @@ volunteer's domain: planned, valid in the reference model, executed open and clo
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TypedDict
 
 from onedemo.frozen import FrozenMap
 from onedemo.planning.options import PlanOptions
@@ -72,6 +72,26 @@ class Demonstration:
     duration_s: float
 
 
+class OutcomeJson(TypedDict):
+    """An :class:`Outcome` as JSON (a failure of ``report.json``)."""
+
+    variant: str
+    volunteer: int
+    init: int
+    goal: int
+    planned: bool
+    valid: bool
+    executed: bool
+    steps: int
+    move_steps: int
+    reason: str
+    missing: list[str]
+    failed_step: int | None
+    plan: list[str]
+    executed_closed_loop: bool | None
+    closed_loop_reason: str
+
+
 @dataclass(frozen=True)
 class Outcome:
     """One (domain, problem) pair of one variant.
@@ -110,7 +130,7 @@ class Outcome:
     executed_closed_loop: bool | None = None
     closed_loop_reason: str = ""
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> OutcomeJson:
         """The outcome as JSON."""
         return {
             "variant": self.variant,

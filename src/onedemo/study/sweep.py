@@ -17,24 +17,61 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TypedDict
 
 from scipy import stats
 
 from onedemo.jsonfile import dumps, write_atomic
 from onedemo.study.markdown import percent
 from onedemo.study.plots import LABELS, plot_sweep
-from onedemo.study.report_data import MEASURES, ablation_names, variant_order
+from onedemo.study.report_data import MEASURES, Report, ablation_names, variant_order
 
 LEVEL = 0.95
 INTERVAL = "95 % Student t interval of the mean across seeds: mean ± t(0.975, n − 1) · s / √n"
 HEADLINE_EXTRAS = ("ceiling", "best_case")
+"""The headline's measures beside the rates."""
 DOMAIN_MEANS = ("skills", "demonstration_time_s")
-"""Table 4 columns averaged over a seed's domains before the seeds are compared."""
+"""Table 4 columns averaged over a seed's domains before the seeds are compared (:func:`build_sweep_report`)."""
 DIGITS = 6
 
 
-def interval(values: Sequence[float]) -> dict[str, Any]:
+class Interval(TypedDict):
+    """A measure across the seeds: how many, the mean, the sample standard deviation, the interval, the values."""
+
+    n: int
+    mean: float
+    sd: float
+    low: float
+    high: float
+    values: list[float]
+
+
+class SweepVariant(TypedDict):
+    """One variant of the sweep's ``variants``: what it is and each rate's interval (``None``: not measured)."""
+
+    words: str
+    planning_success: Interval | None
+    plan_valid: Interval | None
+    execution_success: Interval | None
+    execution_success_closed_loop: Interval | None
+
+
+class SweepReport(TypedDict):
+    """The sweep's ``report.json``."""
+
+    format: str
+    version: int
+    seeds: list[int]
+    volunteers: int
+    problems_per_seed: int
+    method: str
+    planner: str
+    interval: str
+    overall: dict[str, Interval | None]
+    variants: dict[str, SweepVariant]
+
+
+def interval(values: Sequence[float]) -> Interval:
     """Mean, sample standard deviation and the 95 % t interval of ``values`` (two or more).
 
     Raises:
@@ -56,28 +93,35 @@ def interval(values: Sequence[float]) -> dict[str, Any]:
     }
 
 
-def _measure(values: Sequence[float | None]) -> dict[str, Any] | None:
+def _measure(values: Sequence[float | None]) -> Interval | None:
     """The interval of a measure taken in every seed, ``None`` when a seed did not take it."""
     if any(v is None for v in values):
         return None
     return interval([float(v) for v in values if v is not None])
 
 
-def build_sweep_report(reports: Mapping[int, Mapping[str, Any]]) -> dict[str, Any]:
+def build_sweep_report(reports: Mapping[int, Report]) -> SweepReport:
     """The sweep's report from the seeds' reports (seed → ``report.json``), two seeds or more."""
     seeds = sorted(reports)
     ordered = [reports[s] for s in seeds]
     first = ordered[0]
-    overall = {m: _measure([r["overall"][m] for r in ordered]) for m in (*MEASURES, *HEADLINE_EXTRAS)} | {
-        m: _measure([_domain_mean(r, m) for r in ordered]) for m in DOMAIN_MEANS
-    }
-    variants = {
-        name: {
+    overall: dict[str, Interval | None] = {m: _measure([r["overall"][m] for r in ordered]) for m in MEASURES}
+    overall["ceiling"] = _measure([r["overall"]["ceiling"] for r in ordered])
+    overall["best_case"] = _measure([r["overall"]["best_case"] for r in ordered])
+    overall["skills"] = _measure([_domain_mean([d["skills"] for d in r["domains"]]) for r in ordered])
+    overall["demonstration_time_s"] = _measure(
+        [_domain_mean([d["demonstration_time_s"] for d in r["domains"]]) for r in ordered]
+    )
+    variants: dict[str, SweepVariant] = {}
+    for name in ablation_names(first):
+        taken = [r["ablations"][name] for r in ordered]
+        variants[name] = {
             "words": first["ablations"][name]["words"],
-            **{m: _measure([r["ablations"][name][m] for r in ordered]) for m in MEASURES},
+            "planning_success": _measure([a["planning_success"] for a in taken]),
+            "plan_valid": _measure([a["plan_valid"] for a in taken]),
+            "execution_success": _measure([a["execution_success"] for a in taken]),
+            "execution_success_closed_loop": _measure([a["execution_success_closed_loop"] for a in taken]),
         }
-        for name in ablation_names(first)
-    }
     return {
         "format": "onedemo-study-seeds",
         "version": 1,
@@ -92,12 +136,12 @@ def build_sweep_report(reports: Mapping[int, Mapping[str, Any]]) -> dict[str, An
     }
 
 
-def _domain_mean(report: Mapping[str, Any], column: str) -> float:
-    domains = report["domains"]
-    return math.fsum(d[column] for d in domains) / len(domains)
+def _domain_mean(values: Sequence[float]) -> float:
+    """A column's mean over a seed's domains."""
+    return math.fsum(values) / len(values)
 
 
-def format_sweep_markdown(report: Mapping[str, Any]) -> str:
+def format_sweep_markdown(report: SweepReport) -> str:
     """The sweep's ``report.md``, from its ``report.json`` alone."""
     seeds = report["seeds"]
     o = report["overall"]
@@ -132,7 +176,7 @@ def format_sweep_markdown(report: Mapping[str, Any]) -> str:
     return "\n".join([*lines, "", "![every variant across seeds](seeds.png)", ""])
 
 
-def _stat(stat: Mapping[str, Any] | None, rate: bool) -> str:
+def _stat(stat: Interval | None, rate: bool) -> str:
     if stat is None:
         return "n/a"
     if rate:
@@ -140,13 +184,13 @@ def _stat(stat: Mapping[str, Any] | None, rate: bool) -> str:
     return f"{stat['mean']:.2f} [{stat['low']:.2f}, {stat['high']:.2f}]"
 
 
-def _sd(stat: Mapping[str, Any] | None, measure: str) -> str:
+def _sd(stat: Interval | None, measure: str) -> str:
     if stat is None:
         return "n/a"
     return f"{stat['sd']:.2f}" if measure in DOMAIN_MEANS else percent(stat["sd"])
 
 
-def write_sweep_report(reports: Mapping[int, Mapping[str, Any]], folder: Path) -> dict[str, Any]:
+def write_sweep_report(reports: Mapping[int, Report], folder: Path) -> SweepReport:
     """Writes the sweep's ``report.json``, ``report.md`` and ``seeds.png`` into ``folder``; returns the report."""
     report = build_sweep_report(reports)
     folder.mkdir(parents=True, exist_ok=True)

@@ -11,9 +11,8 @@ keys pressed live). Objects not seen in a frame are left out of it.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -23,6 +22,7 @@ from onedemo.demo.log_codec import Record
 from onedemo.errors import VisionError
 from onedemo.frozen import FrozenMap
 from onedemo.geometry import Pose
+from onedemo.jsonfile import JsonValue
 from onedemo.scene.model import Header, Observation
 from onedemo.vision.camera import Camera
 from onedemo.vision.detect import MarkerDetector, locate
@@ -79,7 +79,7 @@ def build_log(
     markers: MarkerMap,
     script: EventScript,
     settings: FilterSettings,
-    meta: dict[str, Any] | None = None,
+    meta: Mapping[str, JsonValue] | None = None,
 ) -> RecordingReport:
     """Filters the tracks and builds the log's header and records."""
     by_time: dict[float, dict[str, Pose]] = {t: {} for t in sightings.times}

@@ -17,7 +17,7 @@ import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,11 +26,15 @@ from onedemo.app.learn import learn_segments
 from onedemo.demo.log import DemoLog, read_log
 from onedemo.demo.segment import Segment, run_network, segments
 from onedemo.frozen import FrozenMap
+from onedemo.scene.network import Triplet
 from onedemo.scene.predicates import PredicateSet, default_predicates
 from onedemo.skill.model import Skill
 from onedemo.study.arrangement import scene_of
 from onedemo.study.results import Demonstration, Variant, predicates_of
 from onedemo.study.volunteers import Action, Volunteer
+
+if TYPE_CHECKING:
+    from onedemo.sim.demonstrator import VirtualTeacher
 
 FLIP_WINDOW_S = 0.5
 FLIP_COUNTS = ("with_hysteresis", "without_hysteresis")
@@ -114,7 +118,7 @@ def demonstrate(volunteer: Volunteer, folder: Path, rng: np.random.Generator) ->
     return Demonstration(volunteer, str(path), sum(s.t_stop_s - s.t_start_s for s in segments(log)))
 
 
-def _perform(teacher: Any, action: Action) -> None:
+def _perform(teacher: VirtualTeacher, action: Action) -> None:
     if action.verb == "pick":
         teacher.pick(action.obj)
     elif action.verb == "place":
@@ -135,8 +139,8 @@ def learn(log: DemoLog, variants: Sequence[Variant]) -> FrozenMap[str, tuple[Ski
 
 def spurious_flips(log: DemoLog, predicates: PredicateSet, window_s: float = FLIP_WINDOW_S) -> int:
     """Triplets that appear or vanish and change back within ``window_s``: chatter, not events."""
-    last_change: dict[Any, float] = {}
-    previous: frozenset[Any] | None = None
+    last_change: dict[Triplet, float] = {}
+    previous: frozenset[Triplet] | None = None
     flips = 0
     for i, network in run_network(log, predicates):
         t = log.records[i].t_s

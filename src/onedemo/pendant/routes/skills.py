@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 from fastapi import APIRouter
 
+from onedemo.jsonfile import JsonObject
 from onedemo.pendant import models
 from onedemo.pendant.responses import Learned, Library, Refusal, State
 from onedemo.pendant.routes import Current
@@ -14,19 +13,19 @@ router = APIRouter(prefix="/api", tags=["skills"], responses={"4XX": {"model": R
 
 
 @router.post("/waypoint", response_model=State)
-def waypoint(s: Current) -> dict[str, Any]:
+def waypoint(s: Current) -> JsonObject:
     """The waypoint button."""
     return s.waypoint()
 
 
 @router.post("/segment/start", response_model=State)
-def start(s: Current) -> dict[str, Any]:
+def start(s: Current) -> JsonObject:
     """The start button: begins a demonstration."""
     return s.start()
 
 
 @router.post("/segment/stop", response_model=Learned)
-def stop(s: Current) -> dict[str, Any]:
+def stop(s: Current) -> JsonObject:
     """The stop button: ends the demonstration, saves its log, learns it; the skills understood.
 
     A demonstration that changed no relation between objects teaches nothing: 422, and no log is kept.
@@ -35,24 +34,24 @@ def stop(s: Current) -> dict[str, Any]:
 
 
 @router.get("/library", response_model=Library)
-def library(s: Current) -> dict[str, Any]:
+def library(s: Current) -> JsonObject:
     """Every skill as a card, and the domain."""
     return s.library_doc()
 
 
 @router.post("/skill/rename", response_model=Library)
-def rename(body: models.Rename, s: Current) -> dict[str, Any]:
+def rename(body: models.Rename, s: Current) -> JsonObject:
     """Renames a skill; the library as saved."""
     return s.rename(body.skill, body.name)
 
 
 @router.post("/skill/delete", response_model=Library)
-def delete(body: models.SkillRef, s: Current) -> dict[str, Any]:
+def delete(body: models.SkillRef, s: Current) -> JsonObject:
     """Deletes a skill; the library as saved."""
     return s.delete(body.skill)
 
 
 @router.post("/skill/strike", response_model=Library)
-def strike(body: models.Strike, s: Current) -> dict[str, Any]:
+def strike(body: models.Strike, s: Current) -> JsonObject:
     """Strikes out a precondition (kept as a user edit); the library as saved."""
     return s.strike(body.skill, body.precondition)

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 from fastapi import APIRouter
 from fastapi.responses import FileResponse
 
+from onedemo.jsonfile import JsonObject
 from onedemo.pendant import models
 from onedemo.pendant.responses import PlanAnswer, Refusal, RunAnswer
 from onedemo.pendant.routes import Current
@@ -18,14 +17,14 @@ router = APIRouter(
 
 
 @router.post("/plan", response_model=PlanAnswer)
-def plan(body: models.Plan, s: Current) -> dict[str, Any]:
+def plan(body: models.Plan, s: Current) -> JsonObject:
     """Plans from the cell now to a goal; the plan in words, or why there is none (one plan at a time)."""
     goal = scene_from_json(body.goal_scene, "goal_scene") if body.goal_scene is not None else None
     return s.plan(body.goal_facts, goal)
 
 
 @router.post("/run", response_model=RunAnswer)
-def run(s: Current) -> dict[str, Any]:
+def run(s: Current) -> JsonObject:
     """Executes the last plan in the live cell, every step checked; whether the goal was reached."""
     return s.run()
 

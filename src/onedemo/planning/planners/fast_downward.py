@@ -15,11 +15,14 @@ from __future__ import annotations
 
 import os
 import time
-from typing import Any
+from typing import TYPE_CHECKING
 
 from onedemo.planning.planners.failure import failure_reason
 from onedemo.planning.task import PlanningTask, PlanStatus, SearchResult, Step
 from onedemo.planning.up_io import read_up_problem
+
+if TYPE_CHECKING:
+    from unified_planning.engines import Engine
 
 ALIAS = "lama-first"
 
@@ -31,6 +34,7 @@ class FastDownward:
 
     def solve(self, task: PlanningTask, timeout_s: float, optimal: bool = False) -> SearchResult:
         """Plans with Fast Downward."""
+        from unified_planning.engines import PlanGenerationResult
         from unified_planning.engines import PlanGenerationResultStatus as UpStatus
         from unified_planning.exceptions import UPException
         from unified_planning.shortcuts import get_environment
@@ -42,7 +46,7 @@ class FastDownward:
         except (UPException, SyntaxError, ValueError) as err:
             return SearchResult(PlanStatus.ERROR, (), self.name, f"unified-planning could not read the task: {err}")
         with _engine(optimal) as planner:
-            result: Any = planner.solve(problem, timeout=timeout_s)
+            result: PlanGenerationResult = planner.solve(problem, timeout=timeout_s)
         elapsed = time.monotonic() - start
         log = "".join(m.message for m in result.log_messages or ())
         status = result.status
@@ -60,11 +64,11 @@ class FastDownward:
         return SearchResult(PlanStatus.ERROR, (), self.name, reason, log, elapsed)
 
 
-def _engine(optimal: bool) -> Any:
+def _engine(optimal: bool) -> Engine:
     """unified-planning's Fast Downward engine, keeping ``output.sas`` in the call's temporary directory."""
     from up_fast_downward import FastDownwardOptimalPDDLPlanner, FastDownwardPDDLPlanner
 
-    base: Any = FastDownwardOptimalPDDLPlanner if optimal else FastDownwardPDDLPlanner
+    base: type[Engine] = FastDownwardOptimalPDDLPlanner if optimal else FastDownwardPDDLPlanner
 
     class InTempDir(base):  # type: ignore[misc]
         def _get_cmd(self, domain_filename: str, problem_filename: str, plan_filename: str) -> list[str]:
