@@ -18,13 +18,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from onedemo.app.plan import CellFile, plan_library_into_folder, step_words
 from onedemo.app.simulate import execute_folder
 from onedemo.errors import InputError, error_line
+from onedemo.jsonfile import JsonObject
 from onedemo.library import load_library
 from onedemo.pendant.refused import PendantError, page_words
+from onedemo.planning.options import PlanOptions
 from onedemo.planning.session import PlanReport
 from onedemo.planning.task import Step
 from onedemo.robot.executor import StepReport
@@ -35,7 +36,11 @@ from onedemo.sim.cell import Cell
 
 @dataclass
 class PlannedTask:
-    """A plan made by the pendant: the report, what it was made from, its folder, and whether it was run."""
+    """The plan the pendant holds: its report, the request it answered (init, goal), its folder, whether it ran.
+
+    Not an answer of its own: the answer is ``report`` (:class:`onedemo.planning.session.PlanReport`); this is the
+    pendant's state around it, kept to run the plan or to plan the same goal again from where the cell is now.
+    """
 
     report: PlanReport
     init: Scene
@@ -64,13 +69,14 @@ def plan_goal(
         raise PendantError("plan: expected goal_facts or goal_scene, found neither", 422)
     lib = load_library(library, must_exist=False)
     try:
-        outcome = plan_library_into_folder(lib, init, goal, goal_facts, folder, planner, timeout_s, cell=cell)
+        options = PlanOptions(planner, timeout_s=timeout_s)
+        planned = plan_library_into_folder(lib, init, goal, goal_facts, folder, options, cell=cell)
     except InputError as err:
         raise PendantError(error_line(err), 422) from err
-    return PlannedTask(outcome.report, init, goal, goal_facts, folder)
+    return PlannedTask(planned.report, init, goal, goal_facts, folder)
 
 
-def plan_doc(plan: PlannedTask) -> dict[str, Any]:
+def plan_doc(plan: PlannedTask) -> JsonObject:
     """``POST /api/plan``'s answer: status, steps, reason, and the plan in words or the diagnosis."""
     report = plan.report
     by_name = {s.name: s for s in report.assembly.skills}
@@ -87,7 +93,7 @@ def plan_doc(plan: PlannedTask) -> dict[str, Any]:
     }
 
 
-def run_plan(plan: PlannedTask, cell: Cell, library: Path, predicates: PredicateSet, replanned: bool) -> dict[str, Any]:
+def run_plan(plan: PlannedTask, cell: Cell, library: Path, predicates: PredicateSet, replanned: bool) -> JsonObject:
     """Executes the plan folder's program on ``cell`` with every check and judges the goal; ``/api/run``'s answer.
 
     The run is ``onedemo simulate``'s own (:func:`onedemo.app.simulate.execute_folder`), on the live cell.
@@ -112,7 +118,7 @@ def run_plan(plan: PlannedTask, cell: Cell, library: Path, predicates: Predicate
     }
 
 
-def _step_doc(step: StepReport, planned: Sequence[Step]) -> dict[str, Any]:
+def _step_doc(step: StepReport, planned: Sequence[Step]) -> JsonObject:
     """One executed step as the page shows it: the plan's step, how it ended, the facts that failed."""
     known = 0 < step.index <= len(planned)
     return {
