@@ -76,7 +76,7 @@ def nesting(text: str) -> int:
     return deepest
 
 
-class Plan(_Body):
+class PlanRequest(_Body):
     """A goal: PDDL facts such as ``(is_stacked_on red green)``, a scene file's JSON, or both."""
 
     goal_facts: str | None = Field(default=None, max_length=20000)

@@ -48,6 +48,7 @@ from onedemo.pendant.refused import PendantError
 from onedemo.pendant.scenes import same_state
 from onedemo.pendant.tasks import PlannedTask, plan_doc, plan_goal, run_plan
 from onedemo.pendant.watched import WatchedCell
+from onedemo.planning.options import PlanOptions
 from onedemo.robot.kinematics import REACH_M
 from onedemo.robot.protocol import ProtectiveStop
 from onedemo.scene.files import Scene
@@ -92,6 +93,11 @@ class Settings:
     settle_s: float = 0.15
     planner: str = "fast-downward"
     timeout_s: float = 60.0
+
+    @property
+    def planning(self) -> PlanOptions:
+        """How the session plans: :attr:`planner` within :attr:`timeout_s`, a shortest plan when found in time."""
+        return PlanOptions(self.planner, timeout_s=self.timeout_s)
 
 
 class Session:
@@ -425,7 +431,7 @@ class Session:
 
     def _plan_from(self, init: Scene, goal: Scene | None, goal_facts: str | None) -> PlannedTask:
         s = self.settings
-        return plan_goal(self.library, self.out, init, goal, goal_facts, s.planner, s.timeout_s, s.cell)
+        return plan_goal(self.library, self.out, init, goal, goal_facts, s.planning, s.cell)
 
     def run(self) -> dict[str, Any]:
         """``POST /api/run``: executes the last plan on the live cell from its current state, every step checked.

@@ -56,8 +56,7 @@ def plan_goal(
     init: Scene,
     goal: Scene | None,
     goal_facts: str | None,
-    planner: str,
-    timeout_s: float,
+    options: PlanOptions,
     cell: CellFile | None = None,
 ) -> PlannedTask:
     """Plans from ``init`` to the goal with the library's skills and writes the plan folder.
@@ -69,7 +68,6 @@ def plan_goal(
         raise PendantError("plan: expected goal_facts or goal_scene, found neither", 422)
     lib = load_library(library, must_exist=False)
     try:
-        options = PlanOptions(planner, timeout_s=timeout_s)
         planned = plan_library_into_folder(lib, init, goal, goal_facts, folder, options, cell=cell)
     except InputError as err:
         raise PendantError(error_line(err), 422) from err

@@ -17,7 +17,7 @@ router = APIRouter(
 
 
 @router.post("/plan", response_model=PlanAnswer)
-def plan(body: models.Plan, s: Current) -> JsonObject:
+def plan(body: models.PlanRequest, s: Current) -> JsonObject:
     """Plans from the cell now to a goal; the plan in words, or why there is none (one plan at a time)."""
     goal = scene_from_json(body.goal_scene, "goal_scene") if body.goal_scene is not None else None
     return s.plan(body.goal_facts, goal)
