@@ -8,6 +8,13 @@ link and jaw, and a part is held only by the jaws' friction (no weld, no equalit
 MuJoCo's ``implicitfast`` integrator with an elliptic friction cone, so the stiff joint servos and the jaws'
 squeeze are stable at the cell's time step. MJCF names are built from the node's index and
 :func:`onedemo.names.code_identifier` of its name, so any user name is safe and unique.
+
+**Sleeping.** MuJoCo's sleeping islands are on: an object (or a tower) that has stayed slower than
+:data:`SLEEP_TOLERANCE_M_S` for ten steps leaves the pipeline until an awake body touches it or its pose is set
+(a person placing it by hand), so its contacts with the table and within its tower are not solved while it rests,
+which is most of the cost of a cell at work. The arm, driven by its servos, never sleeps; a contact with it wakes
+what it touches in the same step, and a part the jaws hold is in the arm's island, so nothing the arm meets
+behaves differently.
 """
 
 from __future__ import annotations
@@ -36,6 +43,8 @@ _COLOURS = {
     "white": "0.92 0.92 0.92 1",
     "black": "0.15 0.15 0.15 1",
 }
+SLEEP_TOLERANCE_M_S = 1e-4
+"""Below this speed (for 10 steps) an object at rest sleeps until something touches or moves it."""
 _PALETTE = ("0.3 0.6 0.9 1", "0.9 0.45 0.3 1", "0.5 0.8 0.4 1", "0.8 0.4 0.8 1", "0.7 0.7 0.3 1")
 
 
@@ -93,9 +102,11 @@ def build_mjcf(header: Header, poses: Mapping[str, Pose], config: CellConfig) ->
         MJCF XML text.
     """
     root = ET.Element("mujoco", model="onedemo_cell")
-    _element(
+    option = _element(
         root, "option", timestep=_num(config.timestep_s), integrator="implicitfast", cone="elliptic", impratio="10"
     )
+    option.set("sleep_tolerance", _num(SLEEP_TOLERANCE_M_S))
+    _element(option, "flag", sleep="enable")  # objects at rest sleep (see the module docstring)
     visual = _element(root, "visual")
     tags = config.aruco
     width, height = (1280, 960) if tags is None else (max(1280, tags.width), max(960, tags.height))
