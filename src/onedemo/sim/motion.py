@@ -8,9 +8,11 @@ on what the arm can do.
 straight line (positions on the line, the rotation about one axis at a constant rate) with a minimum-jerk time
 law at the program's mean speed. The line is sampled every :data:`onedemo.robot.paths.STEP_M` of its length and
 :data:`onedemo.robot.paths.STEP_RAD` of its rotation, each sample solved by the inverse kinematics from the
-previous sample's solution (the target itself first, so that a target out of reach stops the move before it
-starts and is named as such); the joints are interpolated linearly between samples at every control step (the
-chord between two samples 5 mm apart leaves the line by far less than a micrometre). Each sample is checked as
+previous samples' solutions carried on at the joints' pace (seeded at ``2 q_i − q_{i−1}``, which saves one
+Newton step; Newton converges to the same solution on the same branch), the target itself first (so that a
+target out of reach stops the move before it starts and is named as such); the joints are interpolated
+linearly between samples at every control step (the chord between two samples 5 mm apart leaves the line by far
+less than a micrometre). Each sample is checked as
 the plan-time check does: not reached (``reach``), a joint beyond its limit (``joint_limit``), the Jacobian's
 smallest singular value below :data:`onedemo.robot.paths.SINGULAR_VALUE_MIN` or a jump of the solution
 (``singularity``), and, at the move's actual timing, a joint faster than its limit (``joint_speed``). The first
@@ -31,7 +33,7 @@ from scipy.spatial.transform import Rotation
 
 from onedemo.codegen.cell import CellConfig as RobotCell
 from onedemo.geometry import FloatArray, Pose
-from onedemo.robot.kinematics import REACH_M, Kinematics
+from onedemo.robot.kinematics import REACH_M, Kinematics, links
 from onedemo.robot.paths import JUMP_RAD, SINGULAR_VALUE_MIN, STEP_M, STEP_RAD, PathProblem
 from onedemo.robot.protocol import Stop
 
@@ -127,7 +129,8 @@ class ArmMotion:
             s = i / samples
             pose[:3, :3] = start[:3, :3] @ rotations[i - 1]
             pose[:3, 3] = start[:3, 3] + s * offset
-            result = self.kinematics.inverse(pose, qs[-1])
+            seed = qs[-1] if len(qs) < 2 else 2 * qs[-1] - qs[-2]  # the joints' own pace: Newton starts nearer
+            result = self.kinematics.inverse(pose, seed)
             q = np.asarray(result.q_rad, dtype=float)
             problem = self._problem(result.is_reached, result.beyond_limit, q, qs[-1], pose, s, jumps=True)
             if problem is not None:
@@ -186,9 +189,8 @@ class ArmMotion:
 
     def _radial(self, q: FloatArray) -> float:
         """The wrist centre's distance from the first joint's axis (the shoulder singularity is at 0)."""
-        wrist = self.kinematics.forward(q).links[4]
-        base = self.kinematics.world2base @ wrist
-        return float(np.hypot(base[0, 3], base[1, 3]))
+        wrist = links(q)[4]  # in the base frame
+        return math.hypot(wrist[9], wrist[10])
 
     def _problem(
         self,
