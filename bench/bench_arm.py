@@ -6,8 +6,10 @@ floating mocap gripper and the weld grasp): the gripper picks red from spot_2, c
 spot_3, puts it down, and brings it back, ``--cycles`` times (straight moves at 0.25 m/s, the inverse kinematics
 of every move and the contact checks included), then the physics stands still for ``--idle`` seconds. Each side
 runs in a fresh interpreter (``python -c``) with its own ``src`` first on the path, one after the other on one
-core; the table gives simulated seconds, wall seconds, physics steps per wall second and the real-time factor,
-and the ratio of the two sides. Run ``python bench/bench_arm.py --reference /tmp/main``.
+core; the table gives simulated seconds, wall seconds, processor seconds (the machine may be shared: processor
+time is what the cell itself costs), physics steps per wall second and the real-time factor against both clocks,
+and the ratio of the two sides (``--repeat N`` runs the sides alternately N times and keeps each side's fastest
+run). Run ``python bench/bench_arm.py --reference /tmp/main``.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from onedemo.sim.cell import Cell
 
 cycles, idle = int(sys.argv[1]), float(sys.argv[2])
 cell = Cell(*paper_cell())
-start = time.perf_counter()
+start, cpu = time.perf_counter(), time.process_time()
 for _ in range(cycles):
     for source, target in (((0.40, 0.0), (0.40, 0.15)), ((0.40, 0.15), (0.40, 0.0))):
         above, grasp = Pose((*source, 0.20), TOOL_DOWN), Pose((*source, 0.025), TOOL_DOWN)
@@ -41,13 +43,13 @@ for _ in range(cycles):
         cell.open_gripper()
         cell.wait(0.3)
         cell.move_gripper(Pose((*target, 0.20), TOOL_DOWN), 0.25)
-moving = time.perf_counter() - start
+moving, moving_cpu = time.perf_counter() - start, time.process_time() - cpu
 moved = cell.t_s
 cell.wait(idle)
-total = time.perf_counter() - start
-print(json.dumps({"moved_s": moved, "moving_wall_s": moving, "idle_s": cell.t_s - moved,
-                  "idle_wall_s": total - moving, "timestep_s": cell.model.opt.timestep,
-                  "red": list(cell.object_pose("red").position)}))
+total, total_cpu = time.perf_counter() - start, time.process_time() - cpu
+print(json.dumps({"moved_s": moved, "moving_wall_s": moving, "moving_cpu_s": moving_cpu, "idle_s": cell.t_s - moved,
+                  "idle_wall_s": total - moving, "idle_cpu_s": total_cpu - moving_cpu,
+                  "timestep_s": cell.model.opt.timestep, "red": list(cell.object_pose("red").position)}))
 """
 
 
@@ -67,25 +69,44 @@ def main() -> None:
     parser.add_argument("--reference", type=Path, help="another onedemo checkout, e.g. the floating-gripper cell")
     parser.add_argument("--cycles", type=int, default=3, help="pick-and-place round trips (3)")
     parser.add_argument("--idle", type=float, default=20.0, help="seconds of physics standing still (20)")
+    parser.add_argument("--repeat", type=int, default=1, help="runs of each side, alternately; the fastest kept (1)")
     args = parser.parse_args()
     here = Path(__file__).resolve().parents[1]
     sides = [("this tree (arm, friction gripper)", here)]
     if args.reference is not None:
         sides.append(("reference", args.reference.resolve()))
-    print(f"{'cell':<36} {'workload':<10} {'sim s':>7} {'wall s':>7} {'steps/s':>9} {'× real time':>12}")
-    rates: dict[str, list[float]] = {}
-    for name, tree in sides:
-        r = run(tree, args.cycles, args.idle)
-        for label, sim_s, wall_s in (
-            ("moving", r["moved_s"], r["moving_wall_s"]),
-            ("idle", r["idle_s"], r["idle_wall_s"]),
+    best: dict[str, dict[str, float]] = {}
+    for _ in range(max(1, args.repeat)):
+        for name, tree in sides:
+            r = run(tree, args.cycles, args.idle)
+            if (
+                name not in best
+                or r["moving_cpu_s"] + r["idle_cpu_s"] < best[name]["moving_cpu_s"] + best[name]["idle_cpu_s"]
+            ):
+                best[name] = r
+    print(
+        f"{'cell':<36} {'workload':<9} {'sim s':>6} {'wall s':>7} {'cpu s':>6} "
+        f"{'steps/cpu s':>11} {'× real (wall)':>14} {'× real (cpu)':>13}"
+    )
+    rates: dict[str, list[tuple[float, float]]] = {}
+    for name, _tree in sides:
+        r = best[name]
+        for label, sim_s, wall_s, cpu_s in (
+            ("moving", r["moved_s"], r["moving_wall_s"], r["moving_cpu_s"]),
+            ("idle", r["idle_s"], r["idle_wall_s"], r["idle_cpu_s"]),
         ):
-            steps = sim_s / r["timestep_s"] / wall_s
-            rates.setdefault(label, []).append(sim_s / wall_s)
-            print(f"{name:<36} {label:<10} {sim_s:7.2f} {wall_s:7.2f} {steps:9.0f} {sim_s / wall_s:12.1f}")
+            steps = sim_s / r["timestep_s"] / cpu_s
+            rates.setdefault(label, []).append((sim_s / wall_s, sim_s / cpu_s))
+            print(
+                f"{name:<36} {label:<9} {sim_s:6.2f} {wall_s:7.2f} {cpu_s:6.2f} "
+                f"{steps:11.0f} {sim_s / wall_s:14.1f} {sim_s / cpu_s:13.1f}"
+            )
     if len(sides) == 2:
         for label, (mine, reference) in sorted(rates.items()):
-            print(f"ratio of real-time factors, {label}: arm / reference = {mine / reference:.2f}")
+            print(
+                f"ratio of real-time factors, {label}: arm / reference = {mine[0] / reference[0]:.2f} (wall), "
+                f"{mine[1] / reference[1]:.2f} (processor)"
+            )
 
 
 if __name__ == "__main__":

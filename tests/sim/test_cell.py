@@ -12,8 +12,9 @@ from onedemo.frozen import FrozenMap
 from onedemo.geometry import TOOL_DOWN, Pose
 from onedemo.scene.cells import paper_cell
 from onedemo.scene.files import Scene, scene_network, write_scene
-from onedemo.scene.model import Header, Node, Observation
+from onedemo.scene.model import OBJECT, Header, Node, Observation
 from onedemo.sim.cell import Cell
+from onedemo.sim.mjcf import body_name
 from onedemo.sim.render import RenderError, save_png
 
 
@@ -47,6 +48,24 @@ def test_gripper_carries_a_grasped_cube_and_drops_it_on_release() -> None:
     landed = cell.object_pose("green")
     assert abs(landed.position[2] - 0.025) < 0.002
     assert cell.network().holds("is_occupying_spot", "green", "spot_3")
+
+
+def test_objects_at_rest_sleep_and_wake_when_placed_by_hand_or_touched() -> None:
+    header, poses = paper_cell()
+    cell = Cell(header, poses)
+    cell.wait(0.2)
+    bodies = [cell.model.body(body_name(i, n.name)).id for i, n in enumerate(header.nodes) if n.kind == OBJECT]
+    resting = [int(cell.model.body_treeid[b]) for b in bodies]
+    assert all(cell.data.tree_asleep[t] >= 0 for t in resting)  # the towers rest: out of the solver
+    red = poses["red"]
+    cell.place_by_hand("red", Pose(red.translated(0, 0, 0.05).position, red.quaternion))
+    cell.wait(0.3)  # woken by the hand, it falls back onto the table
+    assert abs(cell.object_pose("red").position[2] - red.position[2]) < 0.002
+    cell.move_gripper(Pose(red.translated(0, 0, 0.1).position, TOOL_DOWN))
+    cell.move_gripper(Pose(red.position, TOOL_DOWN))
+    assert cell.close_gripper() == "red"  # the sleeping cube is woken by the pads and held by their friction
+    cell.move_gripper(Pose(red.translated(0, 0, 0.1).position, TOOL_DOWN))
+    assert cell.object_pose("red").position[2] > red.position[2] + 0.09
 
 
 def test_closing_on_nothing_grasps_nothing() -> None:
