@@ -7,14 +7,25 @@
    time per task and the ratio; the plans must agree in length.
 2. **The whole study** (``--full``): ``run_campaign(8, seed 0, jobs 2)`` with the wall time of every stage,
    its workers started by ``--start-method`` (``fork`` by default, or ``spawn``).
+3. **Against another checkout** (``--versus DIR``, e.g. the commit before the arm): ``onedemo study --jobs 2``
+   (``--quick`` with ``--quick``) run by this tree and by ``DIR`` alternately, ``--repeat`` times each, each in
+   a fresh interpreter with its own ``src`` first on the path; the table gives every run's wall time and
+   processor time (its own and its workers', from ``getrusage``) and the ratios of the sides' medians, with
+   this tree's stages (``run.json``), and says whether the two ``report.json`` agree. On a machine shared with
+   other work the processor time is the fairer measure; wall time is what a user waits.
 
-Run: ``.venv/bin/python bench/bench_study.py [--volunteers 3] [--full [--start-method spawn]]``.
+Run: ``.venv/bin/python bench/bench_study.py [--volunteers 3] [--full [--start-method spawn]]``, or
+``.venv/bin/python bench/bench_study.py --versus /tmp/prearm [--quick] [--repeat 2]``.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib.resources
+import json
+import os
+import resource
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -70,13 +81,57 @@ def driver_script(task: PlanningTask) -> int:
         return sum(line.startswith("(") for line in plan.read_text().splitlines())
 
 
+def study_run(tree: Path, out: Path, quick: bool) -> tuple[float, float]:
+    """Wall and processor seconds of ``onedemo study --jobs 2`` run by the checkout ``tree`` into ``out``."""
+    env = {**os.environ, "PYTHONPATH": str(tree / "src"), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    cmd = [sys.executable, "-m", "onedemo", "study", "--jobs", "2", "--out", str(out), "-q", *(["--quick"] * quick)]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    subprocess.run(cmd, cwd=tree, env=env, check=True, capture_output=True)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def versus(reference: Path, quick: bool, repeat: int) -> None:
+    """The study by this tree and by ``reference``, alternately (see the module docstring, 3.)."""
+    here = Path(__file__).resolve().parents[1]
+    sides = {"this tree": here, "reference": reference.resolve()}
+    runs: dict[str, list[tuple[float, float]]] = {name: [] for name in sides}
+    with tempfile.TemporaryDirectory(prefix="bench-study-") as tmp:
+        for i in range(repeat):
+            for name, tree in sides.items():
+                runs[name].append(study_run(tree, Path(tmp) / f"{name.replace(' ', '_')}{i}", quick))
+        reports = {name: (Path(tmp) / f"{name.replace(' ', '_')}0" / "report.json").read_bytes() for name in sides}
+        stages = json.loads((Path(tmp) / "this_tree0" / "run.json").read_text()).get("seconds", {})
+    print(f"`onedemo study{' --quick' * quick} --jobs 2`, {repeat} run(s) of each side, alternately")
+    print("| side | wall s | processor s |")
+    print("|---|---|---|")
+    for name, values in runs.items():
+        walls = ", ".join(f"{w:.0f}" for w, _ in values)
+        cpus = ", ".join(f"{c:.0f}" for _, c in values)
+        print(f"| {name} | {walls} | {cpus} |")
+    wall = statistics.median(w for w, _ in runs["this tree"]) / statistics.median(w for w, _ in runs["reference"])
+    cpu = statistics.median(c for _, c in runs["this tree"]) / statistics.median(c for _, c in runs["reference"])
+    print(f"ratio this tree / reference (medians): wall {wall:.2f}, processor {cpu:.2f}")
+    print("this tree's stages (wall s, first run): " + ", ".join(f"{k} {v:.0f}" for k, v in stages.items()))
+    same = reports["this tree"] == reports["reference"]
+    print(f"report.json: {'the same bytes' if same else 'different'} on both sides")
+
+
 def main() -> None:
     """Prints the tables."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--volunteers", type=int, default=3)
     parser.add_argument("--full", action="store_true", help="also run the whole study (about 4 minutes)")
     parser.add_argument("--start-method", choices=START_METHODS, default="fork", help="workers of the whole study")
+    parser.add_argument("--versus", type=Path, help="another onedemo checkout: the study by both, side by side")
+    parser.add_argument("--quick", action="store_true", help="with --versus: the --quick campaign")
+    parser.add_argument("--repeat", type=int, default=1, help="with --versus: runs of each side (1)")
     args = parser.parse_args()
+    if args.versus is not None:
+        versus(args.versus, args.quick, max(1, args.repeat))
+        return
     with tempfile.TemporaryDirectory(prefix="bench-study-") as tmp:
         tasks = campaign_tasks(args.volunteers)
         planner = get_planner("fast-downward-driver")

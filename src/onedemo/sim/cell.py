@@ -293,15 +293,35 @@ class Cell:
             previous = np.vstack([self._q[None], path.q[:-1]])
             share = (np.arange(1, every + 1) / every)[None, :, None]
             targets = previous[:, None] + (path.q - previous)[:, None] * share + (self._lead * path.qdot)[:, None]
-            servos = self.data.ctrl[self._servo_slice]
-            for i, target in enumerate(targets.reshape(-1, 6)):
-                servos[:] = target
-                self._step()
-                if (i + 1) % every == 0:
-                    self._q = path.q[i // every]
+            if self.observers:
+                servos = self.data.ctrl[self._servo_slice]
+                for i, target in enumerate(targets.reshape(-1, 6)):
+                    servos[:] = target
+                    self._step()
+                    if (i + 1) % every == 0:
+                        self._q = path.q[i // every]
+            else:
+                self._drive(targets.reshape(-1, 6), path.q, every)
         self.data.ctrl[self._servo_slice] = self._q
         if path.stop is not None:
             self._halt(path.stop)
+
+    def _drive(self, targets: np.ndarray, q: np.ndarray, every: int) -> None:
+        """:meth:`_follow`'s loop without observers: ``_step`` written out, the same steps in the same order."""
+        model, data, step = self.model, self.data, mujoco.mj_step
+        servos = data.ctrl[self._servo_slice]
+        count = self._count
+        for i, target in enumerate(targets):
+            servos[:] = target
+            step(model, data)
+            count += 1
+            if count % every == 0:
+                self._count = count
+                if data.ncon:
+                    self._contacts()
+            if (i + 1) % every == 0:
+                self._q = q[i // every]
+        self._count = count
 
     def _halt(self, stop: Stop) -> None:
         """A protective stop: the servos hold where the arm is, the cell stops watching, the stop is raised."""
@@ -313,11 +333,22 @@ class Cell:
 
     def _run(self, seconds: float) -> None:
         steps = max(0, round(seconds / self.model.opt.timestep))
-        if not self.observers and not self.watching and steps:
-            mujoco.mj_step(self.model, self.data, nstep=steps)  # one call: nothing needs each step
+        if self.observers:
+            for _ in range(steps):
+                self._step()
             return
-        for _ in range(steps):
-            self._step()
+        if not self.watching:
+            if steps:
+                mujoco.mj_step(self.model, self.data, nstep=steps)  # one call: nothing needs each step
+            return
+        every = self.config.control_every
+        while steps > 0:  # watched: one call up to each control step, where the contacts are checked
+            chunk = min(steps, every - self._count % every)
+            mujoco.mj_step(self.model, self.data, nstep=chunk)
+            self._count += chunk
+            steps -= chunk
+            if self._count % every == 0 and self.data.ncon:
+                self._contacts()
 
     def _step(self) -> None:
         mujoco.mj_step(self.model, self.data)
