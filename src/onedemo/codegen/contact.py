@@ -119,6 +119,17 @@ def grasp_height_m(contact: Contact, height_m: float, jaws: Jaws) -> float:
     return min(max(fraction * height_m - half, low), max(high, low))
 
 
+def centred_in_jaws(object2gripper: Pose) -> Pose:
+    """Where a part sits in the gripper once the jaws have closed on it: centred between them.
+
+    The jaws close along the TCP's y axis, both at once and symmetric about the TCP, so a part grasped off the
+    TCP along that axis is pushed until its centre is on it (the other two coordinates and the orientation are
+    kept: the pads slide along nothing else).
+    """
+    x, _, z = object2gripper.position
+    return Pose((x, 0.0, z), object2gripper.quaternion)
+
+
 def upright(pose: Pose) -> Pose:
     """The pose turned only about the world's z: a part set down on a flat support rests flat (its yaw kept)."""
     r = pose.rotation_rows()

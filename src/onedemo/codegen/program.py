@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 from onedemo.codegen.cell import CellConfig, default_cell
 from onedemo.codegen.clearance import NoClearPathError, transport_height_m
-from onedemo.codegen.contact import ContactFrames, contact_frames, top_above_pose_m, upright
+from onedemo.codegen.contact import ContactFrames, centred_in_jaws, contact_frames, top_above_pose_m, upright
 from onedemo.codegen.drl import (
     blend_radii_mm,
     drl_function,
@@ -300,7 +300,7 @@ def _carried(
             continue
         grasp = skill.waypoints[contact.waypoint]
         gripper_at_grasp = frames.frames[grasp.part] @ grasp.gripper2frame
-        out[contact.var] = end @ (gripper_at_grasp.inverse() @ poses[obj])
+        out[contact.var] = end @ centred_in_jaws(gripper_at_grasp.inverse() @ poses[obj])
     return out
 
 
@@ -316,15 +316,18 @@ def _support_of_release(skill: Skill, binding: Mapping[str, str], var: str) -> s
 def _released_at(
     skill: Skill, binding: Mapping[str, str], poses: Mapping[str, Pose], gripper: str, frames: ContactFrames
 ) -> tuple[str, Pose] | None:
-    """For a skill that releases an object it was given held: the object's variable and its pose at the release.
+    """For a skill that releases an object: the object's variable and its pose at the release.
 
     The place or stack skill was demonstrated with the object held one way; in a plan the object is held as an
     earlier skill grasped it. The gripper opens at the demonstrated pose (in the frame of its part, shifted by
     its contact), so the object is released at that pose composed with the grasp this plan made:
-    ``gripper2world · object2gripper``.
+    ``gripper2world · object2gripper``. A skill that grasps the part itself carries it from its own grasp
+    (:func:`_released_after_grasp`).
     """
     held = [lit.args[1] for lit in skill.preconditions if lit.label == HOLDING and not lit.negated]
-    if not held or any(v not in binding for v in (gripper, held[0])) or binding[held[0]] not in poses:
+    if not held:
+        return _released_after_grasp(skill, binding, poses, frames)
+    if any(v not in binding for v in (gripper, held[0])) or binding[held[0]] not in poses:
         return None
     opening = next(
         (w for prev, w in zip(skill.waypoints, skill.waypoints[1:], strict=False) if prev.closed and not w.closed),
@@ -335,6 +338,30 @@ def _released_at(
     object2gripper = poses[binding[gripper]].inverse() @ poses[binding[held[0]]]
     gripper2world = frames.frames[opening.part] @ opening.gripper2frame
     return held[0], gripper2world @ object2gripper
+
+
+def _released_after_grasp(
+    skill: Skill, binding: Mapping[str, str], poses: Mapping[str, Pose], frames: ContactFrames
+) -> tuple[str, Pose] | None:
+    """For a whole pick-and-place (a grasp, then the release of the same part): the part and its pose at the release.
+
+    The part is carried rigidly from where this call's gripper closes on it to where it opens:
+    ``gripper2world(release) · gripper2world(grasp)⁻¹ · object2world``, as for a place after a pick, not as the
+    demonstration's part ended up (its camera's noise and the teacher's drop included).
+    """
+    grasp = next((c for c in skill.contacts if c.kind == "grasp"), None)
+    if grasp is None or binding.get(grasp.var) not in poses:
+        return None
+    release = next(
+        (c for c in skill.contacts if c.kind == "release" and c.var == grasp.var and c.waypoint > grasp.waypoint),
+        None,
+    )
+    if release is None:
+        return None
+    closing, opening = skill.waypoints[grasp.waypoint], skill.waypoints[release.waypoint]
+    at_grasp = frames.frames[closing.part] @ closing.gripper2frame
+    at_release = frames.frames[opening.part] @ opening.gripper2frame
+    return grasp.var, at_release @ centred_in_jaws(at_grasp.inverse() @ poses[binding[grasp.var]])
 
 
 def _frame2world(var: str | None, binding: Mapping[str, str], poses: Mapping[str, Pose]) -> Pose:
