@@ -7,7 +7,10 @@ the skill's record lists as moved is put where the record says it ends up relati
 reference frame, ``object2world = frame2world · object2frame``, with ``frame2world`` the bound frame
 object's current pose (the world for a world-frame skill); the gripper goes to the last waypoint,
 ``gripper2world = frame2world · gripper2frame``. This is the paper's reuse of one demonstration: the
-motion is replayed relative to the frame wherever the frame now is.
+motion is replayed relative to the frame wherever the frame now is. A part this program sets down is not put
+where the demonstration's camera saw it land, but where this program's gripper opens with the part held as
+this plan grasped it (by an earlier pick, or by the same skill's own grasp), then flat on its support's top;
+a grasp leaves the part centred between the jaws (:func:`onedemo.codegen.contact.centred_in_jaws`).
 
 Between two skills the robot must get from where the last one left it to where the next one begins, and a
 straight line at the height of a demonstrated approach can sweep a held cube through a tower standing in
@@ -251,9 +254,10 @@ def predict(
 
     The moved objects end where the record puts them relative to the frame of the motion's last part, the
     gripper at the last waypoint in the frame of its part; every frame is bound to its object's pose at the
-    start of the step (shifted by its contact, ``frames``). With the plan's ``nodes`` (sizes), a part set down
-    rests flat on its support's top (its yaw kept) and a part grasped in this step ends where the gripper
-    carries it.
+    start of the step (shifted by its contact, ``frames``). A part released in the step leaves the gripper
+    where it opens, held as the plan grasped it (:func:`_released_at`). With the plan's ``nodes`` (sizes), a
+    part set down rests flat on its support's top (its yaw kept) and a part grasped in this step ends where the
+    gripper carries it, centred between the jaws.
     """
     frames = frames or contact_frames(skill, binding, poses, None, default_cell().jaws)
     frame2world = _frame2world(skill.frame.var, binding, poses)
