@@ -18,3 +18,11 @@ def test_parts_of_3_and_7_cm_execute_every_planned_task_pressed_into_nothing_and
         assert row.collateral_mm <= 5.0
     text = sizes_markdown(rows)
     assert "| 3 cm | 2 | 2 | 2 |" in text and "| 7 cm | 2 | 2 | 2 |" in text
+
+
+def test_a_part_held_between_two_steps_is_gripped_not_pressed_into_another(tmp_path: Path) -> None:
+    # among these tasks a pick and a place are two steps: between them the jaws squeeze the part (about 1.4 mm
+    # deep in MuJoCo's soft contacts), which is the grip; no part is pressed into another or into the table
+    (row,) = run_sizes(tmp_path, n=3, seed=0, sizes=(0.05,))
+    assert row.executed == row.planned == row.tasks > 0, row.failures
+    assert row.penetration_mm <= 1.0

@@ -5,8 +5,9 @@ each part size of :data:`SIZES_M` the paper's cell gets cubes of that size; ``n`
 the seed and every ordered pair of different ones is a task (N² − N, as in the campaign). Each task is planned
 with the taught skills, its program generated from the plan's sizes (:mod:`onedemo.codegen.contact`), checked
 from its own poses (:func:`onedemo.robot.motion_check.check_motion`) and executed open loop in physics. Two
-numbers are measured on the physics, not on the program: **penetration**, the deepest contact between two
-bodies seen before each step and at the end (MuJoCo's contact distance), and **collateral**, the largest
+numbers are measured on the physics, not on the program: **penetration**, the deepest contact between a part and
+another part, its support or the table seen before each step and at the end (MuJoCo's contact distance; the
+jaws' pads on the part they hold are the grip and do not count), and **collateral**, the largest
 displacement of an object a step does not handle, from before the step to after it. A task counts as executed
 when every step passed its checks, the goal holds and the motion check found nothing.
 """
@@ -59,7 +60,8 @@ class SizeRow:
         tasks: How many tasks were posed.
         planned: How many got a valid plan.
         executed: How many planned tasks executed: every check passed, the goal holds, no motion violation.
-        penetration_mm: The deepest contact seen in physics over all its runs.
+        penetration_mm: The deepest a part was pressed into another, its support or the table, in physics, over
+            all its runs.
         collateral_mm: The largest move of an object a step did not handle.
         failures: The first failure of each task that did not execute, in words.
     """
@@ -148,7 +150,7 @@ def _task(
     before: list[dict[str, Pose]] = []
 
     def look(c: Cell, number: int) -> None:
-        deepest[0] = max(deepest[0], _penetration(c))
+        deepest[0] = max(deepest[0], part_penetration_m(c))
         poses = dict(c.observation().poses)
         if before:
             handled = set(steps[number - 2].objects)
@@ -168,10 +170,25 @@ def _task(
     return failure, deepest[0], moved[0]
 
 
-def _penetration(cell: Cell) -> float:
-    """The deepest contact between two bodies in the cell now (0 when nothing overlaps)."""
-    data = cell.data
-    return max((-float(data.contact[i].dist) for i in range(data.ncon)), default=0.0) if data.ncon else 0.0
+ARM_ROOT = "base_0"
+"""The arm's base body: the links, the palm and the jaws hang below it."""
+
+
+def part_penetration_m(cell: Cell) -> float:
+    """How deep a part is pressed into another part, its support or the table now (0 when nothing overlaps).
+
+    The contacts of the arm (its links, the palm and the jaws' pads) do not count: the pads squeezing the part
+    they hold, about a millimetre deep in MuJoCo's soft contacts at the jaws' force, are the grip, not a part
+    pressed into another.
+    """
+    data, model = cell.data, cell.model
+    if not data.ncon:
+        return 0.0
+    arm = model.body(ARM_ROOT).id
+    roots = model.body_rootid[model.geom_bodyid[data.contact.geom[: data.ncon]]]
+    depths = -data.contact.dist[: data.ncon]
+    parts = (roots != arm).all(axis=1)
+    return max(float(depths[parts].max()), 0.0) if parts.any() else 0.0
 
 
 def _collateral(before: dict[str, Pose], after: dict[str, Pose], handled: set[str]) -> float:
@@ -206,8 +223,9 @@ def sizes_markdown(rows: Sequence[SizeRow]) -> str:
         "## Size variant",
         "",
         "Skills taught on 5 cm cubes, the tasks posed with cubes of another size (`onedemo study --sizes`).",
-        "Penetration is the deepest contact in physics, collateral the largest move of an object a step does",
-        "not handle.",
+        "Penetration is the deepest a part is pressed into another part, its support or the table in physics",
+        "(the jaws' pads on the part they hold are the grip, not counted), collateral the largest move of an",
+        "object a step does not handle.",
         "",
         "| parts | tasks | planned | executed | penetration (mm) | collateral (mm) |",
         "|---|---|---|---|---|---|",
