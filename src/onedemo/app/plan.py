@@ -185,7 +185,7 @@ def render_plan_folder(
             none when empty.
 
     Raises:
-        CellError: A step of the plan moves the tool outside the cell's workspace (nothing is written then).
+        WorkspaceError: A step of the plan moves the tool outside the cell's workspace (nothing is written then).
         ProgramError: A generated program fails its own check otherwise (a bug: nothing is written then).
     """
     files = {

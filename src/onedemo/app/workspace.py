@@ -22,6 +22,13 @@ from onedemo.robot.lowering import parse_program
 from onedemo.robot.program_bounds import Bounds
 from onedemo.robot.program_values import Value
 
+class WorkspaceError(CellError):
+    """A plan's step moves the tool outside the cell's workspace: the cell file (or the scene) is at fault.
+
+    ``onedemo plan`` reports it as bad input naming ``cell.yaml``; the study counts the plan as not executed.
+    """
+
+
 _EVERYWHERE = Workspace((-float("inf"),) * 3, (float("inf"),) * 3)
 
 
@@ -37,7 +44,7 @@ class _Recorder:
         """Records the target: a move inside a call is that step's, a move before it the next step's."""
         self.targets.append((self.steps if self.depth else self.steps + 1, target))
 
-    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float) -> None:
+    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float, acc_deg_s2: float) -> None:
         """Does nothing: a joint move's TCP is the arm's to answer (the reachability check at plan time)."""
 
     def select(self, tool: str | None, tcp: str | None) -> None:
@@ -74,7 +81,7 @@ def check_workspace(drl_text: str, program: Program, cell: CellConfig) -> None:
         cell: The cell it was generated for.
 
     Raises:
-        CellError: A step moves the tool outside the cell's workspace (the step, the target and the box).
+        WorkspaceError: A step moves the tool outside the cell's workspace (the step, the target and the box).
     """
     recorder = _Recorder()
     try:
@@ -87,7 +94,7 @@ def check_workspace(drl_text: str, program: Program, cell: CellConfig) -> None:
             call = program.calls[step - 1]
             args = ", ".join(repr(a) for a in call.step.original_args)
             where = ", ".join(f"{v:.3f}" for v in target.position)
-            raise CellError(
+            raise WorkspaceError(
                 cell.source,
                 0,
                 f"field 'workspace': expected room for every move of the plan, found step {step}, "

@@ -29,6 +29,7 @@ from onedemo.app.campaign.pool import WorkerPool, run_jobs
 from onedemo.app.campaign.problems import Posed
 from onedemo.app.campaign.stages import Work
 from onedemo.app.plan import render_plan_folder
+from onedemo.app.workspace import WorkspaceError
 from onedemo.demo.log import read_scene
 from onedemo.errors import ProgramError
 from onedemo.planning.session import PlanReport
@@ -115,7 +116,7 @@ def execute_faulted(job: FaultJob) -> FaultOutcome:
     planned = len(job.report.result.steps)
     try:
         files = render_plan_folder(job.report, job.init, job.goal)
-    except ProgramError as err:
+    except (ProgramError, WorkspaceError) as err:
         return FaultOutcome(job.kind, job.seed, planned, reason=f"no program: {err.message}")
     recovery = RecoveryConfig(planning=replace(REPLANNING, planner=job.planner))
     with tempfile.TemporaryDirectory(prefix="onedemo-faults-") as tmp:

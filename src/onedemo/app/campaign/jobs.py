@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from onedemo.app.plan import render_plan_folder
+from onedemo.app.workspace import WorkspaceError
 from onedemo.errors import ProgramError
 from onedemo.planning.options import PlanOptions
 from onedemo.planning.session import PlanAnswer, PlanReport, plan_task
@@ -110,7 +111,7 @@ def execute(job: ExecutionJob) -> Runs:
 
     try:
         files = render_plan_folder(job.report, job.init, job.goal)
-    except ProgramError as err:  # a generated program that fails its own check: counted, and its reason kept
+    except (ProgramError, WorkspaceError) as err:  # a program that fails its own check: counted, its reason kept
         refused = Run(False, f"the generated program failed its check: {err.message}")
         return Runs(refused, refused if job.closed_loop else None)
     runs: list[Run] = []
