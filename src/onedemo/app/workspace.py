@@ -22,6 +22,7 @@ from onedemo.robot.lowering import parse_program
 from onedemo.robot.program_bounds import Bounds
 from onedemo.robot.program_values import Value
 
+
 class WorkspaceError(CellError):
     """A plan's step moves the tool outside the cell's workspace: the cell file (or the scene) is at fault.
 
