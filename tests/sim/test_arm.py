@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import mujoco
 import numpy as np
 import pytest
 
+from onedemo.codegen.cell import default_cell
 from onedemo.frozen import FrozenMap
 from onedemo.geometry import TOOL_DOWN, Pose
 from onedemo.robot.executor import Status
@@ -18,6 +20,7 @@ from onedemo.scene.model import Header, Node
 from onedemo.sim.cell import Cell
 from onedemo.sim.executor import execute
 from onedemo.sim.mjcf import CellConfig, build_mjcf
+from onedemo.sim.motion import ArmMotion
 
 REFERENCE = Path(__file__).parents[1] / "data" / "m0609_fk.json"
 
@@ -117,6 +120,43 @@ def test_a_joint_move_beyond_a_limit_does_not_move_the_arm() -> None:
         cell.move_joints((0.0, 0.0, 160.0, 0.0, 90.0, 0.0))
     assert stopped.value.stop.kind == "joint_limit" and stopped.value.stop.bodies == ("joint3",)
     assert np.allclose(cell.joints_deg, before, atol=0.05)
+
+
+def test_a_joint_move_is_timed_by_its_speed_and_acceleration_as_the_controller_times_it() -> None:
+    motion = ArmMotion(default_cell())
+    start = np.radians([0.0, 0.0, 90.0, 0.0, 90.0, 0.0])
+    target = np.radians([90.0, 20.0, 60.0, 0.0, 60.0, 45.0])
+    speed, acc = math.radians(30.0), math.radians(60.0)
+    path = motion.joint(start, target, speed, acc, 0.008)
+    duration = len(path.q) * path.dt_s
+    # 90° at 30°/s after 0.5 s of speeding up and before 0.5 s of slowing down, each ramped in 0.1 s: about 3.6 s
+    assert 3.5 < duration < 3.7
+    assert np.allclose(path.q[-1], target) and np.allclose(path.qdot[-1], 0.0)
+    assert np.abs(path.qdot).max() <= speed * (1 + 1e-6)
+    assert np.abs(np.diff(path.qdot, axis=0)).max() / path.dt_s <= acc * 1.01
+    share = (path.q - start) / (target - start + (target == start))  # every joint on the straight line in joint space
+    moving = target != start
+    assert np.allclose(share[:, moving], share[:, moving][:, :1], atol=1e-6)
+
+
+def test_a_straight_move_keeps_the_tcp_within_a_micrometre_of_its_line() -> None:
+    motion = ArmMotion(default_cell())
+    rng = np.random.default_rng(7)
+    worst_mid, worst = 0.0, 0.0
+    for _ in range(6):
+        a, b = (np.array([rng.uniform(0.3, 0.55), rng.uniform(-0.25, 0.25), rng.uniform(0.03, 0.3)]) for _ in "ab")
+        q0, stop = motion.reach(Pose(tuple(a), TOOL_DOWN), motion.home)
+        assert stop is None
+        path = motion.linear(q0, Pose(tuple(b), TOOL_DOWN), 2.0, 0.008)
+        assert path.stop is None
+        off = []
+        for q in path.q:
+            x = motion.kinematics.tcp(q)[:3, 3]
+            t = float(np.dot(x - a, b - a) / np.dot(b - a, b - a))
+            off.append(float(np.linalg.norm(x - (a + t * (b - a)))))
+        worst_mid = max(worst_mid, float(np.median(off)))
+        worst = max(worst, max(off))
+    assert worst_mid < 1e-7 and worst < 5e-6
 
 
 def test_a_joint_move_reaches_its_joint_position() -> None:

@@ -30,7 +30,7 @@ class _Recorder:
     def wait(self, seconds: float) -> None:
         self.log.append(("wait", seconds))
 
-    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float) -> None:
+    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float, acc_deg_s2: float) -> None:
         self.log.append(("joint", target_deg))
 
     def select(self, tool: str | None, tcp: str | None) -> None:

@@ -52,7 +52,7 @@ class _Recorder:
     def wait(self, seconds: float) -> None:
         pass
 
-    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float) -> None:
+    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float, acc_deg_s2: float) -> None:
         pass
 
     def select(self, tool: str | None, tcp: str | None) -> None:

@@ -16,7 +16,7 @@ import pytest
 from distributed import LocalCluster, default_client
 
 import onedemo
-from onedemo.app.campaign.cluster import dask_engine
+from onedemo.app.campaign.cluster import DaskEngine, dask_engine
 from onedemo.app.campaign.pool import Engine, JobError, WorkerPool, run_jobs, silent
 from onedemo.cli import main
 
@@ -79,6 +79,16 @@ def test_a_worker_killed_in_the_middle_of_a_job_costs_a_retry_and_the_same_repor
 def engine() -> Iterator[Engine]:
     with dask_engine("local:2") as cluster:
         yield cluster
+
+
+def _physics_imported() -> bool:
+    return "onedemo.sim.cell" in sys.modules and "mujoco" in sys.modules
+
+
+def test_a_local_clusters_workers_import_the_jobs_modules_before_their_first_job() -> None:
+    with dask_engine("local:1") as cluster:
+        assert isinstance(cluster, DaskEngine)
+        assert set(cluster.client.run(_physics_imported).values()) == {True}
 
 
 def test_a_job_that_raises_three_times_fails_with_its_label_and_the_workers_error(engine: Engine) -> None:

@@ -194,9 +194,9 @@ class _CellRobot:
             speed = max(here.distance_to(target) / duration_s, 1e-3)
         self.driver.move(target, speed, self.checker.watch)
 
-    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float) -> None:
+    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float, acc_deg_s2: float) -> None:
         """The driver's joint move (``movej``), watched like every motion."""
-        self.driver.move_joints(target_deg, speed_deg_s, self.checker.watch)
+        self.driver.move_joints(target_deg, speed_deg_s, acc_deg_s2, self.checker.watch)
 
     def select(self, tool: str | None, tcp: str | None) -> None:
         """Nothing: the cell's tool and TCP are those the program was generated for."""

@@ -25,6 +25,7 @@ a built-in given the wrong kinds of arguments is a :class:`onedemo.errors.Progra
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 from onedemo.codegen.cell import default_cell
@@ -60,6 +61,10 @@ from onedemo.robot.program_values import CallHook, Constant, Posj, Posx, Program
 
 MAX_RADIUS_MM = 100.0
 """The largest blending radius of a ``movel``."""
+
+DEFAULT_JOINT_ACC_PER_S = 2.0
+"""A ``movej`` without ``acc`` accelerates at twice its ``vel`` per second (its top speed in half a second, as the
+generated home moves do)."""
 
 UNKNOWN_JOINT_TRAVEL_DEG = 180.0
 """The travel a ``movej`` is timed with when the joints' position before it is not known."""
@@ -237,10 +242,12 @@ class Interpreter:
             if abs(angle) > limit:
                 raise self._fail(line, f"expected joint {i + 1} within ±{limit:g}°, found {angle:g}°")
         cap = min(arm.joint_speed_deg_s)
-        speed, acc = _real(kwargs.get("vel", cap)), _real(kwargs.get("acc", 1.0))
-        if speed is None or not 0 < speed <= cap + 1e-9 or acc is None or acc <= 0:
+        speed = _real(kwargs.get("vel", cap))
+        acc = _real(kwargs.get("acc", DEFAULT_JOINT_ACC_PER_S * speed)) if speed is not None else None
+        if speed is None or not 0 < speed <= cap + 1e-9 or acc is None or not 0 < acc < math.inf:
             raise self._fail(
-                line, f"expected movej vel above 0 and at most {cap:g} deg/s and acc above 0, found {_brief(kwargs)}"
+                line,
+                f"expected movej vel above 0 and at most {cap:g} deg/s, acc finite and above 0, found {_brief(kwargs)}",
             )
         travel = (
             UNKNOWN_JOINT_TRAVEL_DEG
@@ -249,7 +256,7 @@ class Interpreter:
         )
         self._spend(travel / speed, line)
         self._joints, self._at = target, None  # where the TCP ends is the arm's kinematics, not the program's
-        self.robot.move_joint(target, speed)
+        self.robot.move_joint(target, speed, acc)
 
     def _wait(self, args: tuple[Value, ...], line: int) -> None:
         seconds = _real(args[0]) if len(args) == 1 else None

@@ -288,12 +288,15 @@ class IKResult:
         is_reached: Whether the flange reaches the target to the solver's tolerance.
         beyond_limit: The joint (0-based) outside its limit in the nearest solution, if any.
         error_m: The remaining position error of the flange.
+        radial_m: The wrist's distance (``link5``'s origin) from joint 1's axis at ``q_rad`` (0: the shoulder
+            singularity).
     """
 
     q_rad: FloatArray = field(compare=False)
     is_reached: bool
     beyond_limit: int | None
     error_m: float
+    radial_m: float = field(default=math.inf, compare=False)
 
 
 @dataclass(frozen=True)
@@ -375,19 +378,20 @@ class Kinematics:
         last = chain_links[-1]
         gap = math.dist(target[9:], last[9:])
         if gap < NEAR_SEED_M:
-            q, size, error = _newton(target, seed, chain_links)
+            q, size, error, wrist = _newton(target, seed, chain_links)
             if size < TOLERANCE and max(abs(a - b) for a, b in zip(q, seed, strict=True)) < 0.5:
-                return IKResult(np.array(q), True, self.beyond_limit(q), error)
+                return IKResult(np.array(q), True, self.beyond_limit(q), error, math.hypot(wrist[9], wrist[10]))
         starts = sorted(
             (self._wrapped(c, seed) for c in _closed_form(target, seed)), key=lambda c: self._distance(c, seed)
         )
         for start in starts:
-            q, size, error = _newton(target, start, links(start), FAR_NEWTON_STEPS)
+            q, size, error, wrist = _newton(target, start, links(start), FAR_NEWTON_STEPS)
             if size < TOLERANCE:
-                return IKResult(np.array(q), True, self.beyond_limit(q), error)
+                return IKResult(np.array(q), True, self.beyond_limit(q), error, math.hypot(wrist[9], wrist[10]))
         q = _damped(target, seed)
-        error = math.dist(target[9:], links(q)[-1][9:])
-        return IKResult(np.array(q), False, self.beyond_limit(q), error)
+        final = links(q)
+        error = math.dist(target[9:], final[-1][9:])
+        return IKResult(np.array(q), False, self.beyond_limit(q), error, math.hypot(final[4][9], final[4][10]))
 
     def _wrapped(self, q: list[float], seed: list[float]) -> list[float]:
         """Each joint moved by whole turns to the value nearest the seed, preferring values within the limits."""
@@ -406,29 +410,29 @@ class Kinematics:
 
 def _newton(
     target: Link, q: list[float], chain_links: list[Link], steps: int = NEWTON_STEPS
-) -> tuple[list[float], float, float]:
+) -> tuple[list[float], float, float, Link]:
     """Newton's method on the exact chain from ``q`` (whose links are ``chain_links``).
 
     A step longer than ``MAX_STEP_RAD`` on some joint (near a singularity) is shortened to it.
 
     Returns:
-        The joint position, the final error's largest component and the flange's position error.
+        The joint position, the final error's largest component, the flange's position error and ``link5`` there.
     """
     for _ in range(steps):
         last = chain_links[-1]
         e = _error(target, last)
         size = max(abs(v) for v in e)
         if size < TOLERANCE:
-            return q, size, math.dist(target[9:], last[9:])
+            return q, size, math.dist(target[9:], last[9:]), chain_links[4]
         step = _step(chain_links, e)
         if step is None:
-            return q, math.inf, math.dist(target[9:], last[9:])
+            return q, math.inf, math.dist(target[9:], last[9:]), chain_links[4]
         longest = max(abs(v) for v in step)
         scale = MAX_STEP_RAD / longest if longest > MAX_STEP_RAD else 1.0
         q = [a + scale * b for a, b in zip(q, step, strict=True)]
         chain_links = links(q)
     last = chain_links[-1]
-    return q, max(abs(v) for v in _error(target, last)), math.dist(target[9:], last[9:])
+    return q, max(abs(v) for v in _error(target, last)), math.dist(target[9:], last[9:]), chain_links[4]
 
 
 def _damped(target: Link, q: list[float], steps: int = 300, damping: float = 0.05) -> list[float]:

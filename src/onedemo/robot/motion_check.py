@@ -90,7 +90,7 @@ class _Recorder:
     def move_linear(self, target: Pose, speed_m_s: float | None, duration_s: float | None) -> None:
         self.events.append(_Event("move", self.step, target))
 
-    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float) -> None:
+    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float, acc_deg_s2: float) -> None:
         self.events.append(_Event("home", self.step))
 
     def select(self, tool: str | None, tcp: str | None) -> None:

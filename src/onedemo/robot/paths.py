@@ -41,7 +41,7 @@ from onedemo.robot.kinematics import FOREARM_M, REACH_M, SHOULDER_HEIGHT_M, UPPE
 
 ProblemKind = Literal["reach", "joint_limit", "joint_speed", "singularity"]
 
-STEP_M = 0.005
+STEP_M = 0.01
 """The sampling of a straight line, metres."""
 
 STEP_RAD = math.radians(2.0)

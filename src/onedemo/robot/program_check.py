@@ -32,7 +32,7 @@ class _NoRobot:
     def __init__(self, cell: CellConfig) -> None:
         self.cell = cell
 
-    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float) -> None:
+    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float, acc_deg_s2: float) -> None:
         """Does nothing."""
 
     def select(self, tool: str | None, tcp: str | None) -> None:

@@ -72,12 +72,13 @@ class Robot(Protocol):
             duration_s: The duration, or ``None`` to follow from the speed.
         """
 
-    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float) -> None:
+    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float, acc_deg_s2: float) -> None:
         """Moves the joints to a position (``movej``).
 
         Args:
             target_deg: Joints 1 to 6, degrees.
-            speed_deg_s: The joint speed.
+            speed_deg_s: The leading joint's top speed.
+            acc_deg_s2: The leading joint's top acceleration.
         """
 
     def select(self, tool: str | None, tcp: str | None) -> None:

@@ -94,8 +94,10 @@ class CellDriver(Protocol):
                 a contact).
         """
 
-    def move_joints(self, target_deg: tuple[float, ...], speed_deg_s: float, watch: Watch | None = None) -> None:
-        """Moves the joints to ``target_deg`` (``movej``), the leading joint at most ``speed_deg_s``.
+    def move_joints(
+        self, target_deg: tuple[float, ...], speed_deg_s: float, acc_deg_s2: float, watch: Watch | None = None
+    ) -> None:
+        """Moves the joints to ``target_deg`` (``movej``), the leading joint at most ``speed_deg_s`` and ``acc_deg_s2``.
 
         Raises:
             ProtectiveStop: The controller halted the arm (a joint limit, a contact).

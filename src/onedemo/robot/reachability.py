@@ -122,7 +122,7 @@ class _Recorder:
         self.events.append(_Move(self._step, target, speed, self.angular_deg_s))
         self._at = target
 
-    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float) -> None:
+    def move_joint(self, target_deg: tuple[float, ...], speed_deg_s: float, acc_deg_s2: float) -> None:
         """Records the joint move (the way home); the next timed ``movel`` then goes at its speed."""
         self.events.append(_Joint(self._step, target_deg, speed_deg_s))
         self._at = None

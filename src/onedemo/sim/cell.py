@@ -3,7 +3,7 @@
 :class:`Cell` compiles the MJCF of :mod:`onedemo.sim.mjcf` and owns the simulation state. The arm starts at the
 inverse kinematics of the scene's gripper pose (the solution nearest ``robot.home_deg``). :meth:`Cell.move_gripper`
 is the controller's ``movel`` (:meth:`onedemo.sim.motion.ArmMotion.linear`: the TCP on a straight line, the
-project's inverse kinematics every 5 mm, the joints interpolated at every control step) and
+project's inverse kinematics every centimetre, the joints read off a spline through them at every control step) and
 :meth:`Cell.move_joints` its ``movej``; the joint path is fed to the joint servos, its velocity as feed-forward,
 linearly interpolated between control steps. A path that ends early (out of reach, a joint limit, a joint's
 speed, a singularity) runs up to where it ends; then :class:`onedemo.robot.protocol.ProtectiveStop` is raised
@@ -29,6 +29,7 @@ with the real update function. Everything is deterministic: no randomness is use
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Mapping
 
@@ -210,14 +211,15 @@ class Cell:
         dt = self.model.opt.timestep * self.config.control_every
         self._follow(self.motion.linear(self._q, target, duration, dt))
 
-    def move_joints(self, q_deg: tuple[float, ...], speed_fraction: float = 0.5) -> None:
-        """The controller's ``movej``: every joint to ``q_deg`` (degrees) at a fraction of its speed limit.
+    def move_joints(self, q_deg: tuple[float, ...], speed_deg_s: float = 30.0, acc_deg_s2: float = 60.0) -> None:
+        """The controller's ``movej(posj(q_deg), vel=speed_deg_s, acc=acc_deg_s2)``: every joint to ``q_deg``.
 
         Raises:
             ProtectiveStop: A joint target beyond its limit (nothing moves) or a contact on the way.
         """
         dt = self.model.opt.timestep * self.config.control_every
-        self._follow(self.motion.joint(self._q, np.radians(q_deg), speed_fraction, dt))
+        speed, acc = math.radians(speed_deg_s), math.radians(acc_deg_s2)
+        self._follow(self.motion.joint(self._q, np.radians(q_deg), speed, acc, dt))
 
     @property
     def joints_deg(self) -> tuple[float, ...]:

@@ -44,11 +44,12 @@ class MujocoDriver:
         self.cell.watching = True
         self._watched(lambda: self.cell.move_gripper(target, speed_m_s), watch)
 
-    def move_joints(self, target_deg: tuple[float, ...], speed_deg_s: float, watch: Watch | None = None) -> None:
-        """The cell's ``movej``, no joint faster than ``speed_deg_s`` (nor its own limit), watched."""
-        fraction = min(1.0, speed_deg_s / max(self.cell.config.robot.arm.joint_speed_deg_s))
+    def move_joints(
+        self, target_deg: tuple[float, ...], speed_deg_s: float, acc_deg_s2: float, watch: Watch | None = None
+    ) -> None:
+        """The cell's ``movej``, no joint faster than ``speed_deg_s`` (nor its own limit) or ``acc_deg_s2``, watched."""
         self.cell.watching = True
-        self._watched(lambda: self.cell.move_joints(target_deg, fraction), watch)
+        self._watched(lambda: self.cell.move_joints(target_deg, speed_deg_s, acc_deg_s2), watch)
 
     def grip(self, closed: bool) -> None:
         """Closes or opens the fingers."""

@@ -57,12 +57,14 @@ LOCAL_SCHEDULER = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.preload": ["onedemo.app.campaign.worker"],
 }
 """A local cluster: three tries a job, and no more jobs sent to a worker than it has threads, when the stage is
 large enough for Dask to queue its jobs on the scheduler (more than twice the threads). Its workers run without
 Dask's statistical profiler (a thread that samples every task's stack every 10 ms), and their event loops check
 their own health once a second and the machine's load every 5 s instead of every 20 ms and 0.5 s: on two cores
-those wake-ups took a quarter of a worker's processor time from the jobs (``bench/bench_study_scaling.py``)."""
+those wake-ups took a quarter of a worker's processor time from the jobs (``bench/bench_study_scaling.py``). The
+workers import the jobs' modules while they start (:mod:`onedemo.app.campaign.worker`), not inside the first job."""
 POLL_S = 1.0
 """How often the workers and the retries are read while a stage runs."""
 
