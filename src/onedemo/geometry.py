@@ -46,8 +46,9 @@ class Pose:
     @classmethod
     def from_matrix(cls, matrix: FloatArray) -> Pose:
         """Builds a pose from a 4x4 homogeneous matrix."""
-        quat = Rotation.from_matrix(matrix[:3, :3]).as_quat()
-        return cls.from_list([*matrix[:3, 3], *quat])
+        rows = matrix[:3, :3].ravel().tolist()
+        x, y, z = (float(v) for v in matrix[:3, 3])
+        return _from_rows((x, y, z), rows)
 
     @classmethod
     def identity(cls) -> Pose:
@@ -85,15 +86,39 @@ class Pose:
         return out
 
     def __matmul__(self, other: Pose) -> Pose:
-        return Pose.from_matrix(self.matrix() @ other.matrix())
+        a00, a01, a02, a10, a11, a12, a20, a21, a22 = self.rotation_rows()
+        b00, b01, b02, b10, b11, b12, b20, b21, b22 = other.rotation_rows()
+        bx, by, bz = other.position
+        x, y, z = self.position
+        rows = [
+            a00 * b00 + a01 * b10 + a02 * b20,
+            a00 * b01 + a01 * b11 + a02 * b21,
+            a00 * b02 + a01 * b12 + a02 * b22,
+            a10 * b00 + a11 * b10 + a12 * b20,
+            a10 * b01 + a11 * b11 + a12 * b21,
+            a10 * b02 + a11 * b12 + a12 * b22,
+            a20 * b00 + a21 * b10 + a22 * b20,
+            a20 * b01 + a21 * b11 + a22 * b21,
+            a20 * b02 + a21 * b12 + a22 * b22,
+        ]
+        position = (
+            a00 * bx + a01 * by + a02 * bz + x,
+            a10 * bx + a11 * by + a12 * bz + y,
+            a20 * bx + a21 * by + a22 * bz + z,
+        )
+        return _from_rows(position, rows)
 
     def inverse(self) -> Pose:
         """The inverse transform ``parent2frame``."""
-        rot = self.rotation()
-        out = np.eye(4)
-        out[:3, :3] = rot.T
-        out[:3, 3] = -rot.T @ np.asarray(self.position)
-        return Pose.from_matrix(out)
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = self.rotation_rows()
+        x, y, z = self.position
+        rows = [r00, r10, r20, r01, r11, r21, r02, r12, r22]
+        position = (
+            -(r00 * x + r10 * y + r20 * z),
+            -(r01 * x + r11 * y + r21 * z),
+            -(r02 * x + r12 * y + r22 * z),
+        )
+        return _from_rows(position, rows)
 
     def translated(self, dx: float, dy: float, dz: float) -> Pose:
         """The same orientation, shifted in the parent frame."""
@@ -105,9 +130,63 @@ class Pose:
         return float(np.linalg.norm(np.subtract(self.position, other.position)))
 
     def angle_to(self, other: Pose) -> float:
-        """Angle of the relative rotation in radians."""
-        rel = Rotation.from_quat(self.quaternion).inv() * Rotation.from_quat(other.quaternion)
-        return float(rel.magnitude())
+        """Angle of the relative rotation in radians: ``2 atan2(|v|, |w|)`` of ``q_self⁻¹ q_other``."""
+        x, y, z, w = self.quaternion
+        x, y, z, w = (-x, -y, -z, w)
+        ox, oy, oz, ow = other.quaternion
+        vx = w * ox + x * ow + y * oz - z * oy
+        vy = w * oy - x * oz + y * ow + z * ox
+        vz = w * oz + x * oy - y * ox + z * ow
+        vw = w * ow - x * ox - y * oy - z * oz
+        return 2.0 * math.atan2(math.sqrt(vx * vx + vy * vy + vz * vz), abs(vw))
+
+
+def _from_rows(position: tuple[float, float, float], rows: list[float]) -> Pose:
+    """A pose from a position and a rotation matrix's nine entries, row-major.
+
+    A rotation matrix (orthonormal to 1e-12, determinant 1: every product of poses) becomes a quaternion by the
+    method scipy's ``Rotation.from_matrix`` uses (Markley's: from the largest of the trace and the diagonal), in
+    plain floats, several times faster on the hot paths (a held part carried along a move, the program checks);
+    anything else goes through scipy, which orthogonalises it (or refuses a reflection).
+    """
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = rows
+    if not _orthonormal(rows):
+        quat = Rotation.from_matrix(np.reshape(rows, (3, 3))).as_quat()
+        return Pose.from_list([*position, *(float(v) for v in quat)])
+    trace = m00 + m11 + m22
+    choice = max(range(4), key=(m00, m11, m22, trace).__getitem__)  # the first of the largest, as numpy's argmax
+    if choice == 0:
+        q = [1 - trace + 2 * m00, m10 + m01, m20 + m02, m21 - m12]
+    elif choice == 1:
+        q = [m01 + m10, 1 - trace + 2 * m11, m21 + m12, m02 - m20]
+    elif choice == 2:
+        q = [m02 + m20, m12 + m21, 1 - trace + 2 * m22, m10 - m01]
+    else:
+        q = [m21 - m12, m02 - m20, m10 - m01, 1 + trace]
+    norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    qx, qy, qz, qw = q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm
+    if qw < 0 or (qw == 0 and next((v for v in (qx, qy, qz) if v != 0), 0.0) < 0):
+        qx, qy, qz, qw = -qx, -qy, -qz, -qw  # the canonical sign of from_list
+    x, y, z = position
+    return Pose((float(x), float(y), float(z)), (qx, qy, qz, qw))
+
+
+def _orthonormal(rows: list[float]) -> bool:
+    """Whether the rows form a rotation as scipy's test has it (``numpy.isclose`` with ``atol=1e-12``).
+
+    That is ``det > 0`` and ``R Rᵀ = I`` within 1e-12 off the diagonal and 1e-5 on it.
+    """
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = rows
+    gram = (
+        m00 * m00 + m01 * m01 + m02 * m02 - 1.0,
+        m10 * m10 + m11 * m11 + m12 * m12 - 1.0,
+        m20 * m20 + m21 * m21 + m22 * m22 - 1.0,
+        m00 * m10 + m01 * m11 + m02 * m12,
+        m00 * m20 + m01 * m21 + m02 * m22,
+        m10 * m20 + m11 * m21 + m12 * m22,
+    )
+    det = m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20)
+    return det > 0 and all(abs(v) <= 1e-12 + 1e-5 for v in gram[:3]) and all(abs(v) <= 1e-12 for v in gram[3:])
 
 
 def _first_nonzero(values: FloatArray) -> float:

@@ -18,7 +18,7 @@ import httpx
 import pytest
 from fastapi import FastAPI
 
-from onedemo.pendant.routes.streams import VIDEO_BUDGET_FPS, VIDEO_FPS
+from onedemo.pendant.routes.streams import LIVE_BUDGET_EVENTS, VIDEO_BUDGET_FPS, VIDEO_FPS
 from pendant.driver import TOKEN, Api, http_exchange, request_bytes, teach_four
 
 GOALS = (
@@ -128,6 +128,50 @@ def test_many_video_streams_share_a_budget_of_images_and_each_keeps_moving(serve
     assert sum(frames) <= 1.25 * VIDEO_BUDGET_FPS * 3.0, frames
     assert min(frames) >= 3, frames  # every viewer's image still moves: 6 a second each
     assert sorted(frames)[20] <= VIDEO_FPS * 3.0 / 3, frames  # a third of the rate of a lone stream, or less
+
+
+def _events_per_stream(port: int, count: int, seconds: float) -> list[int]:
+    """States each of ``count`` open ``/api/live`` streams delivers in ``seconds`` while the gripper jogs."""
+    sockets = []
+    for _ in range(count):
+        sock = socket.create_connection(("127.0.0.1", port))
+        sock.sendall(f"GET /api/live?token={TOKEN} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n".encode())
+        sockets.append(sock)
+    received = [b""] * count
+    moving = threading.Event()
+
+    def jog() -> None:
+        with httpx.Client(base_url=f"http://127.0.0.1:{port}", headers={"Authorization": f"Bearer {TOKEN}"}) as c:
+            n = 0
+            while not moving.is_set():
+                c.post("/api/jog", json={"dy": 0.03 if n % 2 == 0 else -0.03}, timeout=60)
+                n += 1
+
+    jogger = threading.Thread(target=jog, daemon=True)
+    jogger.start()
+    with selectors.DefaultSelector() as selector:
+        for i, sock in enumerate(sockets):
+            sock.setblocking(False)
+            selector.register(sock, selectors.EVENT_READ, i)
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            for key, _ in selector.select(0.1):
+                with contextlib.suppress(BlockingIOError):
+                    received[key.data] += key.fileobj.recv(1 << 20)  # type: ignore[union-attr]
+    moving.set()
+    jogger.join(timeout=60)
+    for sock in sockets:
+        sock.close()
+    return [r.count(b"\ndata: ") - 1 for r in received]  # after the first (the latest state, at once)
+
+
+def test_many_state_streams_share_a_budget_of_states_and_each_keeps_moving(served: tuple[FastAPI, int]) -> None:
+    _, port = served
+    events = _events_per_stream(port, 40, 3.0)
+    # the physics publishes a state every 1/30 s of simulated time, here faster than the wall clock: forty
+    # streams sending each would send thousands; together they get the budget's 600 a second
+    assert sum(events) <= 1.25 * LIVE_BUDGET_EVENTS * 3.0, events
+    assert min(events) >= 3, events  # every page's view still moves
 
 
 def test_streams_beyond_the_cap_are_refused_with_503(served: tuple[FastAPI, int]) -> None:

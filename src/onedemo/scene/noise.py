@@ -7,10 +7,10 @@ probability ``drop`` (the node then keeps its last state in the network). The so
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from onedemo.geometry import Pose
 
@@ -25,8 +25,23 @@ class Noise:
 
 
 def jitter(pose: Pose, noise: Noise, rng: np.random.Generator) -> Pose:
-    """The pose moved by Gaussian position noise and a small random rotation."""
-    position = np.asarray(pose.position) + rng.normal(0.0, noise.position_m, 3)
-    delta = Rotation.from_rotvec(rng.normal(0.0, noise.rotation_rad, 3))
-    quat = (delta * Rotation.from_quat(pose.quaternion)).as_quat()
-    return Pose.from_list([*position, *quat])
+    """The pose moved by Gaussian position noise and a small random rotation (applied in the parent frame).
+
+    The rotation vector's quaternion multiplies the pose's from the left, written out in plain floats (this runs
+    for every object of every noisy frame of the study's demonstrations).
+    """
+    dx, dy, dz = rng.normal(0.0, noise.position_m, 3).tolist()
+    rx, ry, rz = rng.normal(0.0, noise.rotation_rad, 3).tolist()
+    angle = math.sqrt(rx * rx + ry * ry + rz * rz)
+    # sin(θ/2)/θ, by its series near 0 as scipy's from_rotvec takes it
+    scale = 0.5 - angle * angle / 48 + angle**4 / 3840 if angle <= 1e-3 else math.sin(angle / 2) / angle
+    ax, ay, az, aw = rx * scale, ry * scale, rz * scale, math.cos(angle / 2)
+    bx, by, bz, bw = pose.quaternion
+    quat = (
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+        aw * bw - ax * bx - ay * by - az * bz,
+    )
+    x, y, z = pose.position
+    return Pose.from_list([x + dx, y + dy, z + dz, *quat])

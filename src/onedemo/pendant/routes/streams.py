@@ -12,7 +12,11 @@ still — each part numbered by its image (``X-Frame``), so a client can tell ne
 video streams of a server share :data:`VIDEO_BUDGET_FPS` images a second: up to eight streams get 30 each, more
 share the budget (a hundred open videos get 2.4 each), so a room full of viewers cannot take the processor from
 the controls. Each state is encoded once for every ``/api/live`` reader
-(:meth:`~onedemo.pendant.live.Hub.latest_event`).
+(:meth:`~onedemo.pendant.live.Hub.latest_event`), and the ``/api/live`` streams share
+:data:`LIVE_BUDGET_EVENTS` states a second the same way: a lone page gets every state the physics publishes (30 a
+second while the arm moves), a hundred open pages get 6 a second each, always the newest. Without the budget a
+hundred pages meant 3,000 sends a second on the event loop, whose share of the interpreter the physics thread then
+lacked: a jog took a quarter of a second longer.
 """
 
 from __future__ import annotations
@@ -35,6 +39,10 @@ VIDEO_BUDGET_FPS = 240.0
 """Images a second all ``/api/video`` streams of a server send together (:data:`VIDEO_FPS` each up to eight)."""
 CATCH_UP_S = 1.0
 """How far behind its schedule a video stream catches up (a longer stall starts the schedule afresh)."""
+STATES_FPS = 30.0
+"""States a second the physics publishes while the arm moves (the session's ``sample_hz``)."""
+LIVE_BUDGET_EVENTS = 600.0
+"""States a second all ``/api/live`` streams of a server send together (every state, up to twenty streams)."""
 MAX_STREAMS = 256
 """Open ``/api/live`` and ``/api/video`` streams a server takes at once (a hundred pages with both)."""
 KEEPALIVE_S = 15.0
@@ -54,6 +62,7 @@ class StreamCount:
         self.cap = cap
         self.open = 0
         self.videos = 0
+        self.lives = 0
 
     def admit(self) -> None:
         """Refuses a stream beyond the cap.
@@ -68,14 +77,20 @@ class StreamCount:
 
     @contextmanager
     def held(self, video: bool = False) -> Iterator[None]:
-        """Counts one stream (and one video, with ``video``) while the block runs."""
+        """Counts one stream (a video with ``video``, else a state stream) while the block runs."""
         self.open += 1
         self.videos += video
+        self.lives += not video
         try:
             yield
         finally:
             self.open -= 1
             self.videos -= video
+            self.lives -= not video
+
+    def live_period_s(self) -> float:
+        """Seconds one state stream waits after a send: none while the budget covers every stream's states."""
+        return self.lives / LIVE_BUDGET_EVENTS if self.lives * STATES_FPS > LIVE_BUDGET_EVENTS else 0.0
 
     def video_period_s(self) -> float:
         """Seconds between two images of one video stream: 1/30 s, or the budget's share when many are open."""
@@ -121,6 +136,9 @@ async def _events(hub: Hub, count: StreamCount, max_events: int) -> AsyncIterato
             if event and latest_seq > seq:
                 seq, sent, quiet = latest_seq, sent + 1, 0.0
                 yield event
+                period = count.live_period_s()
+                if period > 0:  # many readers share the budget: the newest state after the pause, not each one
+                    await asyncio.sleep(period)
                 continue
             await signal.wait(WAIT_S)
             if hub.latest_event()[0] == seq:
