@@ -38,7 +38,9 @@ nearest a seed:
 cannot serve a layer that must not import MuJoCo, and it is iterative where a closed form exists. ``ruckig``
 (jerk-limited online trajectories) and ``toppra`` (time-optimal path parameterisation) answer how fast a path
 may be run; the controller runs a ``movel`` at the program's speed, so the check only needs the joint speeds
-that speed implies (:mod:`onedemo.robot.paths`), which the Jacobian gives directly. Neither solves IK.
+that speed implies (:mod:`onedemo.robot.paths`), which the Jacobian gives directly. Neither solves IK. ``ruckig``
+does time the simulation's ``movej`` (:mod:`onedemo.sim.motion`): a point-to-point move from rest to rest under
+the program's ``vel`` and ``acc`` is exactly its problem, and ``toppra``'s path-following adds nothing there.
 """
 
 from __future__ import annotations
