@@ -81,14 +81,15 @@ def engine() -> Iterator[Engine]:
         yield cluster
 
 
-def _physics_imported() -> bool:
-    return "onedemo.sim.cell" in sys.modules and "mujoco" in sys.modules
-
-
 def test_a_local_clusters_workers_import_the_jobs_modules_before_their_first_job() -> None:
+    def physics_imported() -> bool:  # a local function travels by value: the workers need no tests package
+        import sys
+
+        return "onedemo.sim.cell" in sys.modules and "mujoco" in sys.modules
+
     with dask_engine("local:1") as cluster:
         assert isinstance(cluster, DaskEngine)
-        assert set(cluster.client.run(_physics_imported).values()) == {True}
+        assert set(cluster.client.run(physics_imported).values()) == {True}
 
 
 def test_a_job_that_raises_three_times_fails_with_its_label_and_the_workers_error(engine: Engine) -> None:
