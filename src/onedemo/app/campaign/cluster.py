@@ -4,18 +4,18 @@
 ``--scheduler local:N`` starts a :class:`distributed.LocalCluster` of N single-threaded worker processes here.
 Dask is the optional extra ``onedemo[cluster]``: this module imports it only when a cluster is asked for.
 
-Every job of a stage is submitted as one task with a key of its own (the stage, a token of the submission and
-the job's place), ``retries`` :data:`RETRIES` and ``pure=False``; the results are gathered in the order of the
-jobs, and each job is a frozen value seeded from the campaign's seed and its key, never from where or when it
-runs, so the report is the pool's, byte for byte. A worker that dies in the middle of a job costs a retry: the
-scheduler resubmits the job elsewhere (the scheduler's ``allowed-failures``), as it does a job that raised
-(``retries``); a job tried :data:`RETRIES` + 1 times fails the campaign with its label and the worker's error
-(:class:`onedemo.app.campaign.pool.JobError`). A worker that dies costs a retry to every job it held: the one it
-was running and those the scheduler had already sent it to run next. A local cluster's scheduler
-(:data:`LOCAL_SCHEDULER`) allows :data:`RETRIES` lost workers a job and sends a worker no more jobs than it has
-threads when a stage is large enough for Dask to queue it; a remote scheduler keeps its own configuration
-(docs/cluster.md). A finished job's result is taken at once and its task released, so a worker that dies holds
-no result that would have to be computed again.
+A stage's jobs are submitted together (one ``Client.map``), each as one task with a key of its own (the stage, a
+token of the submission and the job's place), ``retries`` :data:`RETRIES` and ``pure=False``; the results are
+gathered in the order of the jobs, and each job is a frozen value seeded from the campaign's seed and its key,
+never from where or when it runs, so the report is the pool's, byte for byte. A worker that dies in the middle of
+a job costs a retry: the scheduler resubmits the job elsewhere (the scheduler's ``allowed-failures``), as it does
+a job that raised (``retries``); a job tried :data:`RETRIES` + 1 times fails the campaign with its label and the
+worker's error (:class:`onedemo.app.campaign.pool.JobError`). A worker that dies costs a retry to every job it
+held: the one it was running and those the scheduler had already sent it to run next. A local cluster's scheduler
+(:data:`LOCAL_SCHEDULER`) allows :data:`RETRIES` lost workers a job and sends a worker two jobs a thread, the one
+it runs and the next, when a stage is large enough for Dask to queue it; a remote scheduler keeps its own
+configuration (docs/cluster.md). A finished job's result is taken at once and its task released, so a worker that
+dies holds no result that would have to be computed again.
 
 How many jobs were run again is read from the scheduler's task states (``suspicious``: runs lost with a worker;
 ``retries``: runs left after an error) while the stage's futures are held, by a function that travels by value,
@@ -53,16 +53,18 @@ NO_WORKERS_S = 60.0
 """How long a stage waits with no worker connected before it fails."""
 LOCAL_SCHEDULER = {
     "distributed.scheduler.allowed-failures": RETRIES,
-    "distributed.scheduler.worker-saturation": 1.0,
+    "distributed.scheduler.worker-saturation": 2.0,
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
     "distributed.worker.preload": ["onedemo.app.campaign.worker"],
 }
-"""A local cluster: three tries a job, and no more jobs sent to a worker than it has threads, when the stage is
-large enough for Dask to queue its jobs on the scheduler (more than twice the threads). Its workers run without
-Dask's statistical profiler (a thread that samples every task's stack every 10 ms), and their event loops check
-their own health once a second and the machine's load every 5 s instead of every 20 ms and 0.5 s: on two cores
+"""A local cluster: three tries a job, and two jobs a thread sent to a worker, the one it runs and the next, when the
+stage is large enough for Dask to queue its jobs on the scheduler (more than twice the threads): with one, a worker
+that finished a job waited a round trip through the scheduler for the next, 8 ms a job where the next one ready
+takes 1.5 ms (``bench/bench_study_scaling.py``'s engine's cost, 3 % of one worker's time then). Its workers run
+without Dask's statistical profiler (a thread that samples every task's stack every 10 ms), and their event loops
+check their own health once a second and the machine's load every 5 s instead of every 20 ms and 0.5 s: on two cores
 those wake-ups took a quarter of a worker's processor time from the jobs (``bench/bench_study_scaling.py``). The
 workers import the jobs' modules while they start (:mod:`onedemo.app.campaign.worker`), not inside the first job."""
 POLL_S = 1.0
@@ -217,16 +219,16 @@ class DaskEngine:
         keys = [f"{slug}-{token}-{i}" for i in range(len(jobs))]
         place = {key: i for i, key in enumerate(keys)}
         finished: queue.SimpleQueue[Any] = queue.SimpleQueue()
-        for key, job in zip(keys, jobs, strict=True):
-            future = self.client.submit(
-                run_guarded,
-                onedemo.__version__,
-                fn,
-                job,
-                key=key,
-                retries=RETRIES,
-                pure=False,
-            )
+        futures = self.client.map(
+            run_guarded,
+            [onedemo.__version__] * len(jobs),
+            [fn] * len(jobs),
+            list(jobs),
+            key=keys,
+            retries=RETRIES,
+            pure=False,
+        )
+        for future in futures:
             future.add_done_callback(finished.put)
         self._retried.setdefault(stage, set())
         watch = _Watch(self, stage, keys)
