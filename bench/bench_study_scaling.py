@@ -8,7 +8,7 @@ problems, imported modules), and a cluster whose scheduler shares a process with
 waits on that heap's garbage collections, so runs in one process would favour whichever engine runs later.
 
 The machine's speed varies from run to run (on this project's two-core virtual machine one campaign on one
-worker takes 32 to 50 s with the same work), by more than the 10 % to be measured. So every configuration is run
+worker takes 24 to 50 s with the same work), by more than the 10 % to be measured. So every configuration is run
 ``--repeat`` times, interleaved (pool and Dask alternate at each worker count, and the order flips every other
 round), and the table gives the median wall time, the range, and:
 
