@@ -97,8 +97,12 @@ class Run:
     round: int
     wall: float
     in_jobs: float
-    cost: float
     same: bool
+
+    @property
+    def cost(self) -> float:
+        """The workers' time outside jobs over their time in jobs."""
+        return (self.workers * self.wall - self.in_jobs) / self.in_jobs
 
 
 def launch(engine: str, workers: int, volunteers: int, folder: Path, round_: int) -> tuple[Run, str]:
@@ -108,8 +112,7 @@ def launch(engine: str, workers: int, volunteers: int, folder: Path, round_: int
     subprocess.run([*command, "--out", str(out)], check=True)
     found = json.loads(out.read_text(encoding="utf-8"))
     out.unlink()
-    cost = (workers * found["wall"] - found["in_jobs"]) / found["in_jobs"]
-    return Run(engine, workers, round_, found["wall"], found["in_jobs"], cost, True), found["report"]
+    return Run(engine, workers, round_, found["wall"], found["in_jobs"], True), found["report"]
 
 
 def rounds(counts: Sequence[int], repeat: int, volunteers: int, kept: Path) -> list[Run]:
@@ -193,6 +196,8 @@ def main() -> None:
     parser.add_argument("--one", nargs=2, metavar=("ENGINE", "WORKERS"), help=argparse.SUPPRESS)
     parser.add_argument("--out", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.volunteers < 2:
+        parser.error(f"--volunteers: expected at least 2 volunteers (as onedemo study), found {args.volunteers}")
     if args.one:
         engine, workers = args.one[0], int(args.one[1])
         one_run(f"local:{workers}" if engine == "dask" else None, workers, args.volunteers, args.out)

@@ -132,13 +132,22 @@ class Pose:
     def angle_to(self, other: Pose) -> float:
         """Angle of the relative rotation in radians: ``2 atan2(|v|, |w|)`` of ``q_self⁻¹ q_other``."""
         x, y, z, w = self.quaternion
-        x, y, z, w = (-x, -y, -z, w)
-        ox, oy, oz, ow = other.quaternion
-        vx = w * ox + x * ow + y * oz - z * oy
-        vy = w * oy - x * oz + y * ow + z * ox
-        vz = w * oz + x * oy - y * ox + z * ow
-        vw = w * ow - x * ox - y * oy - z * oz
+        vx, vy, vz, vw = quaternion_product((-x, -y, -z, w), other.quaternion)
         return 2.0 * math.atan2(math.sqrt(vx * vx + vy * vy + vz * vz), abs(vw))
+
+
+def quaternion_product(
+    a: tuple[float, float, float, float], b: tuple[float, float, float, float]
+) -> tuple[float, float, float, float]:
+    """The Hamilton product ``a b`` of two ``(x, y, z, w)`` quaternions, in plain floats (``a`` rotates after ``b``)."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+        aw * bw - ax * bx - ay * by - az * bz,
+    )
 
 
 def _from_rows(position: tuple[float, float, float], rows: list[float]) -> Pose:

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from onedemo.geometry import Pose
+from onedemo.geometry import Pose, quaternion_product
 
 
 @dataclass(frozen=True)
@@ -35,13 +35,6 @@ def jitter(pose: Pose, noise: Noise, rng: np.random.Generator) -> Pose:
     angle = math.sqrt(rx * rx + ry * ry + rz * rz)
     # sin(θ/2)/θ, by its series near 0 as scipy's from_rotvec takes it
     scale = 0.5 - angle * angle / 48 + angle**4 / 3840 if angle <= 1e-3 else math.sin(angle / 2) / angle
-    ax, ay, az, aw = rx * scale, ry * scale, rz * scale, math.cos(angle / 2)
-    bx, by, bz, bw = pose.quaternion
-    quat = (
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-        aw * bw - ax * bx - ay * by - az * bz,
-    )
+    quat = quaternion_product((rx * scale, ry * scale, rz * scale, math.cos(angle / 2)), pose.quaternion)
     x, y, z = pose.position
     return Pose.from_list([x + dx, y + dy, z + dz, *quat])

@@ -62,7 +62,6 @@ class StreamCount:
         self.cap = cap
         self.open = 0
         self.videos = 0
-        self.lives = 0
 
     def admit(self) -> None:
         """Refuses a stream beyond the cap.
@@ -80,17 +79,16 @@ class StreamCount:
         """Counts one stream (a video with ``video``, else a state stream) while the block runs."""
         self.open += 1
         self.videos += video
-        self.lives += not video
         try:
             yield
         finally:
             self.open -= 1
             self.videos -= video
-            self.lives -= not video
 
     def live_period_s(self) -> float:
         """Seconds one state stream waits after a send: none while the budget covers every stream's states."""
-        return self.lives / LIVE_BUDGET_EVENTS if self.lives * STATES_FPS > LIVE_BUDGET_EVENTS else 0.0
+        lives = self.open - self.videos
+        return lives / LIVE_BUDGET_EVENTS if lives * STATES_FPS > LIVE_BUDGET_EVENTS else 0.0
 
     def video_period_s(self) -> float:
         """Seconds between two images of one video stream: 1/30 s, or the budget's share when many are open."""
